@@ -50,7 +50,7 @@ OneLinkPlant::OneLinkPlant(const ArmSpec& arm) : arm_(arm) {
 double OneLinkPlant::coulomb_torque(double hub_rate) const {
   if (arm_.joints.empty()) return 0.0;
   const JointFrictionSpec& f = arm_.joints[0].friction;
-  return f.coulomb > 0.0 ? -f.coulomb * std::tanh(hub_rate / f.coulomb_velocity) : 0.0;
+  return nonlinear_friction_torque(f, hub_rate);
 }
 
 void OneLinkPlant::gravity_vector(const VecRef& q, VecOut g) const {

@@ -683,13 +683,30 @@ std::vector<JointSpec> Parser::joints(const Value& v, std::size_t count) const {
   }
   std::vector<JointSpec> out;
   for (const Value& entry : entries) {
-    const Map joint(*this, entry, {"friction"});
+    const Map joint(*this, entry, {"friction", "actuator"});
     JointSpec spec;
     if (const Value* f = joint.find("friction")) {
-      const Map friction(*this, *f, {"viscous", "coulomb", "coulomb_velocity"});
+      const Map friction(*this, *f, {"viscous", "coulomb", "coulomb_velocity", "stiction", "stribeck_velocity"});
       if (const Value* x = friction.find("viscous")) spec.friction.viscous = nonnegative(*x);
       if (const Value* x = friction.find("coulomb")) spec.friction.coulomb = nonnegative(*x);
       if (const Value* x = friction.find("coulomb_velocity")) spec.friction.coulomb_velocity = positive(*x);
+      if (const Value* x = friction.find("stiction")) spec.friction.stiction = nonnegative(*x);
+      if (const Value* x = friction.find("stribeck_velocity")) spec.friction.stribeck_velocity = positive(*x);
+    }
+    if (const Value* a = joint.find("actuator")) {
+      const Map act(*this, *a, {"delay", "lag", "dead_zone", "joint_stiffness", "motor_inertia", "backlash"});
+      ActuatorSpec& x = spec.actuator;
+      if (const Value* v = act.find("delay")) x.delay = nonnegative(*v);
+      if (const Value* v = act.find("lag")) x.lag = nonnegative(*v);
+      if (const Value* v = act.find("dead_zone")) x.dead_zone = nonnegative(*v);
+      if (const Value* v = act.find("joint_stiffness")) x.joint_stiffness = nonnegative(*v);
+      if (const Value* v = act.find("motor_inertia")) x.motor_inertia = nonnegative(*v);
+      if (const Value* v = act.find("backlash")) x.backlash = nonnegative(*v);
+      if (x.joint_stiffness > 0.0 && !(x.motor_inertia > 0.0))
+        fail(act.find("motor_inertia") ? *act.find("motor_inertia") : *a,
+             "a compliant joint (joint_stiffness > 0) needs motor_inertia > 0 in kg m^2");
+      if (x.backlash > 0.0 && !(x.joint_stiffness > 0.0))
+        fail(*act.find("backlash"), "backlash is the gap of the gearbox spring: give joint_stiffness and motor_inertia too");
     }
     out.push_back(spec);
   }
@@ -883,8 +900,10 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
     return static_cast<int>(i);
   };
   for (const Value& entry : list(v)) {
-    const Map map(*this, entry, {"name", "type", "joint", "link", "position", "half_thickness"});
+    const Map map(*this, entry, {"name", "type", "joint", "link", "position", "half_thickness", "gain", "bias"});
     SensorSpec spec;
+    if (const Value* g = map.find("gain")) spec.gain = real(*g);
+    if (const Value* b = map.find("bias")) spec.bias = real(*b);
     const Value& name = map.require("name", "the sensor's CSV column name");
     spec.name = text(name);
     if (!is_valid_column_name(spec.name)) {
@@ -898,11 +917,11 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
                                     {"tip_position", SensorKind::TipPosition}});
     switch (spec.kind) {
       case SensorKind::JointAngle:
-        map.only({"name", "type", "joint"}, "a joint_angle sensor");
+        map.only({"name", "type", "joint", "gain", "bias"}, "a joint_angle sensor");
         if (const Value* j = map.find("joint")) spec.joint = one_based(*j, "joint");
         break;
       case SensorKind::Strain: {
-        map.only({"name", "type", "link", "position", "half_thickness"}, "a strain sensor");
+        map.only({"name", "type", "link", "position", "half_thickness", "gain", "bias"}, "a strain sensor");
         if (const Value* l = map.find("link")) spec.link = one_based(*l, "link");
         const Value& position = map.require("position", "distance from the hub along the link in m");
         spec.position = real(position);
@@ -918,7 +937,7 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
       }
       case SensorKind::TipAcceleration:
       case SensorKind::TipPosition:
-        map.only({"name", "type", "link"}, spec.kind == SensorKind::TipPosition ? "a tip_position sensor"
+        map.only({"name", "type", "link", "gain", "bias"}, spec.kind == SensorKind::TipPosition ? "a tip_position sensor"
                                                                                : "a tip_acceleration sensor");
         if (const Value* l = map.find("link")) spec.link = one_based(*l, "link");
         break;

@@ -42,51 +42,95 @@ struct Integration {
   int n = 0, nq = 0;
   double segment_mid = 0.0;        // a time inside the current segment (piecewise-constant inputs)
   Eigen::VectorXd u, u_ff, u_hold, qdd;
+  // Drive states after q, q̇ (ActuatorSpec): per joint the lag state τ_a and the motor (θ_m, θ̇_m), or -1.
+  std::vector<ActuatorSpec> act;
+  std::vector<JointFrictionSpec> friction;
+  std::vector<int> lag_index, motor_index;
+  int nx = 0;                       // full state size
+  Eigen::VectorXd u_plant;          // the torque that reaches the joints
+
+  // Encoder angle and rate of joint j: the motor shaft's on a compliant joint, else the hub's.
+  double encoder_angle(int j, const double* x) const {
+    return motor_index[j] >= 0 ? x[motor_index[j]] : plant->joint_angle(j, Eigen::Map<const Eigen::VectorXd>(x, nq));
+  }
+  double encoder_rate(int j, const double* x) const {
+    if (motor_index[j] >= 0) return x[motor_index[j] + 1];
+    return plant->joint_rate(j, Eigen::Map<const Eigen::VectorXd>(x, nq), Eigen::Map<const Eigen::VectorXd>(x + nq, nq));
+  }
+  // Gearbox spring torque k b(θ_m − θ) with the dead band b of total width `backlash`.
+  double spring(int j, const double* x) const {
+    const double e = x[motor_index[j]] - plant->joint_angle(j, Eigen::Map<const Eigen::VectorXd>(x, nq));
+    const double half = 0.5 * act[j].backlash;
+    const double b = e > half ? e - half : (e < -half ? e + half : 0.0);
+    return act[j].joint_stiffness * b;
+  }
+  // Commanded torque `u` (input + controller) → what drives joint j before the gearbox (lag state or the
+  // command itself, through the dead zone).
+  double drive(int j, const double* x) const {
+    const double a = lag_index[j] >= 0 ? x[lag_index[j]] : u(j);
+    const double w = act[j].dead_zone;
+    return a > w ? a - w : (a < -w ? a + w : 0.0);
+  }
+  // u_plant from the state and the command `u`.
+  void joint_torques(const double* x) {
+    for (int j = 0; j < n; ++j) u_plant(j) = motor_index[j] >= 0 ? spring(j, x) : drive(j, x);
+  }
   std::string last_error;           // CVODE's own message, captured instead of printed
   std::exception_ptr failure;       // an exception thrown inside rhs(), rethrown after CVODE returns
 
-  // Total joint torque at t for state (q, q̇): open-loop input + controller.
-  void torque(double t, const VecRef& q, const VecRef& qd, Eigen::VectorXd& out) {
-    input->evaluate(input->piecewise_constant() ? segment_mid : t, u_ff);
+  double delay = 0.0;  // the open-loop input's delay (one for all joints)
+  // Commanded joint torque at t for state x: open-loop input (delayed) + controller.
+  void torque(double t, const double* x, Eigen::VectorXd& out) {
+    input->evaluate((input->piecewise_constant() ? segment_mid : t) - delay, u_ff);
     out = u_ff;
     if (controller->kind == ControllerKind::JointPd) {
       if (controller->rate > 0.0) {
         out += u_hold;
       } else {
-        for (int j = 0; j < n; ++j) out(j) += pd(j, t, q, qd);
+        for (int j = 0; j < n; ++j) out(j) += pd(j, t, x);
       }
     }
   }
   Eigen::VectorXd ref_theta, ref_rate;  // moving reference, when the controller has one
   Eigen::VectorXd u_gravity;            // (6.86) gravity torque at the set point, when compensated
-  // (6.85) on the measured hub angle and rate; with a reference K_P (θ_d − θ) + K_D (θ̇_d − θ̇).
-  double pd(int j, double t, const VecRef& q, const VecRef& qd) {
+  // (6.85) on the encoder's angle and rate; with a reference K_P (θ_d − θ) + K_D (θ̇_d − θ̇).
+  double pd(int j, double t, const double* x) {
     double th_d = controller->setpoint[j], thd_d = 0.0;
     if (controller->reference) {
       controller->reference(t, ref_theta, ref_rate);
       th_d = ref_theta(j);
       thd_d = ref_rate(j);
     }
-    return controller->kp[j] * (th_d - plant->joint_angle(j, q)) + controller->kd[j] * (thd_d - plant->joint_rate(j, q, qd)) +
+    return controller->kp[j] * (th_d - encoder_angle(j, x)) + controller->kd[j] * (thd_d - encoder_rate(j, x)) +
            u_gravity(j);
   }
 };
 
 int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   auto& in = *static_cast<Integration*>(data);
-  Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), 2 * in.nq);
-  Eigen::Map<Eigen::VectorXd> xd(N_VGetArrayPointer(ydot), 2 * in.nq);
-  const auto q = x.head(in.nq), qd = x.tail(in.nq);
+  const double* xp = N_VGetArrayPointer(y);
+  Eigen::Map<const Eigen::VectorXd> x(xp, in.nx);
+  Eigen::Map<Eigen::VectorXd> xd(N_VGetArrayPointer(ydot), in.nx);
+  const auto q = x.head(in.nq), qd = x.segment(in.nq, in.nq);
   try {  // no exception may cross CVODE's C frames
-    in.torque(t, q, qd, in.u);
-    in.plant->forward_dynamics(q, qd, in.u, in.qdd);
+    in.torque(t, xp, in.u);
+    in.joint_torques(xp);
+    in.plant->forward_dynamics(q, qd, in.u_plant, in.qdd);
   } catch (...) {
     in.failure = std::current_exception();
     return -1;  // unrecoverable: CVode returns, simulate() rethrows
   }
   xd.head(in.nq) = qd;
-  xd.tail(in.nq) = in.qdd;
-  return in.qdd.allFinite() ? 0 : 1;  // recoverable: CVODE retries with a smaller step
+  xd.segment(in.nq, in.nq) = in.qdd;
+  for (int j = 0; j < in.n; ++j) {
+    if (const int l = in.lag_index[j]; l >= 0) xd(l) = (in.u(j) - x(l)) / in.act[j].lag;  // T_a τ̇_a = u − τ_a
+    if (const int m = in.motor_index[j]; m >= 0) {
+      const double w = x(m + 1);
+      xd(m) = w;  // J_m θ̈_m = drive − spring (the joint friction stays on the link side, in the plant)
+      xd(m + 1) = (in.drive(j, xp) - in.spring(j, xp)) / in.act[j].motor_inertia;
+    }
+  }
+  return xd.allFinite() ? 0 : 1;  // recoverable: CVODE retries with a smaller step
 }
 
 void error_handler(int, const char* module, const char* function, char* msg, void* data) {
@@ -184,12 +228,36 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   if (!(opt.duration > 0.0) || !(opt.output_rate > 0.0) || !(opt.rtol > 0.0) || !(opt.atol > 0.0))
     throw InputError("simulate: duration, output_rate, rtol and atol must be > 0");
 
-  // ---- initial state ------------------------------------------------------------------------------
-  Eigen::VectorXd x0(2 * nq);
+  // ---- drive states (ActuatorSpec), then the initial state ---------------------------------------
+  Integration in;
+  in.n = n;
+  in.nq = nq;
+  in.nx = 2 * nq;
+  in.act.assign(n, ActuatorSpec{});
+  in.lag_index.assign(n, -1);
+  in.motor_index.assign(n, -1);
+  const std::vector<JointSpec>& joints = plant.arm().joints;
+  for (int j = 0; j < n && j < static_cast<int>(joints.size()); ++j) {
+    const ActuatorSpec& a = in.act[j] = joints[j].actuator;
+    if (a.lag > 0.0) in.lag_index[j] = in.nx++;
+    if (a.joint_stiffness > 0.0) {
+      if (!(a.motor_inertia > 0.0)) throw InputError("joints[" + std::to_string(j) + "].actuator: joint_stiffness needs motor_inertia > 0");
+      in.motor_index[j] = in.nx, in.nx += 2;
+    }
+    if (a.delay != in.act[0].delay)
+      throw InputError("joints[" + std::to_string(j) + "].actuator.delay: every joint must have the same delay");
+  }
+  in.delay = in.act.empty() ? 0.0 : in.act[0].delay;
+  if (in.delay > 0.0 && s.controller.kind != ControllerKind::None)
+    throw InputError("joints[0].actuator.delay: a delay acts on the open-loop input only; remove the controller or the delay");
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(in.nx);
   const auto th = sized(s.initial.theta, n, "initial.theta"), thd = sized(s.initial.theta_dot, n, "initial.theta_dot");
   const auto de = sized(s.initial.delta, ne, "initial.delta"), ded = sized(s.initial.delta_dot, ne, "initial.delta_dot");
   for (int j = 0; j < n; ++j) x0(j) = th[j], x0(nq + j) = thd[j];
   for (int k = 0; k < ne; ++k) x0(n + k) = de[k], x0(nq + n + k) = ded[k];
+  for (int j = 0; j < n; ++j)  // the gearbox spring starts relaxed, the motor turning with the hub
+    if (const int m = in.motor_index[j]; m >= 0)
+      x0(m) = plant.joint_angle(j, x0.head(nq)), x0(m + 1) = plant.joint_rate(j, x0.head(nq), x0.segment(nq, nq));
 
   // ---- input, controller, sensors -----------------------------------------------------------------
   const InputSignal input(s.input, n);
@@ -204,13 +272,10 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     if (index < 1 || index > n) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(index) + " out of range");
   }
 
-  Integration in;
   in.plant = &plant;
   in.input = &input;
   in.controller = &ctrl;
-  in.n = n;
-  in.nq = nq;
-  in.u = in.u_ff = in.u_hold = in.ref_theta = in.ref_rate = in.u_gravity = Eigen::VectorXd::Zero(n);
+  in.u = in.u_ff = in.u_hold = in.ref_theta = in.ref_rate = in.u_gravity = in.u_plant = Eigen::VectorXd::Zero(n);
   if (ctrl.kind == ControllerKind::JointPd && ctrl.gravity_compensation) {
     if (ctrl.reference) throw InputError("controller.gravity_compensation: needs a constant set point (no trajectory)");
     in.u_gravity = equilibrium_gravity_torque(plant, ctrl.setpoint);
@@ -221,6 +286,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   const double T = opt.duration;
   const long n_out = static_cast<long>(std::floor(T * opt.output_rate * (1.0 + 1e-12)));
   std::vector<double> events = input.breakpoints(T);
+  for (double& e : events) e += in.delay;
   if (ctrl.kind == ControllerKind::JointPd && ctrl.rate > 0.0) {
     const long n_ctrl = static_cast<long>(std::floor(T * ctrl.rate * (1.0 + 1e-12)));
     for (long k = 1; k <= n_ctrl; ++k) events.push_back(k / ctrl.rate);
@@ -236,8 +302,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   SUNContext raw_ctx = nullptr;
   if (SUNContext_Create(nullptr, &raw_ctx) != 0) throw SolverError("SUNContext_Create failed", 0.0);
   ContextPtr ctx(raw_ctx);
-  VectorPtr y(N_VNew_Serial(2 * nq, ctx.get()));
-  Eigen::Map<Eigen::VectorXd> x(N_VGetArrayPointer(y.get()), 2 * nq);
+  VectorPtr y(N_VNew_Serial(in.nx, ctx.get()));
+  Eigen::Map<Eigen::VectorXd> x(N_VGetArrayPointer(y.get()), in.nx);
   x = x0;
   const bool bdf = opt.integrator == Integrator::CvodeBdf;
   CvodePtr mem(CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx.get()));
@@ -252,7 +318,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   LinSolPtr LS;
   NonlinSolPtr NLS;
   if (bdf) {
-    A.reset(SUNDenseMatrix(2 * nq, 2 * nq, ctx.get()));
+    A.reset(SUNDenseMatrix(in.nx, in.nx, ctx.get()));
     LS.reset(SUNLinSol_Dense(y.get(), A.get(), ctx.get()));
     check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver", in, 0.0);
   } else {
@@ -272,8 +338,9 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   // after the sample at t has been applied.
   Eigen::VectorXd u_left(n), qdd_left(nq);
   auto record = [&](double t) {
-    const auto q = x.head(nq), qd = x.tail(nq);
-    in.torque(t, q, qd, in.u);  // right limit (segment_mid is already the next segment's)
+    const auto q = x.head(nq), qd = x.segment(nq, nq);
+    const double* xp = x.data();
+    in.torque(t, xp, in.u);  // right limit (segment_mid is already the next segment's)
     std::size_t c = 0;
     table.columns[c++].push_back(t);
     for (int j = 0; j < n; ++j) table.columns[c++].push_back(q(j));
@@ -286,19 +353,24 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     table.columns[c++].push_back(tip.y());
     bool have_acc = false;
     for (const SensorSpec& sen : s.sensors) {
+      auto put = [&](double value) { table.columns[c++].push_back(sen.gain * value + sen.bias); };
       switch (sen.kind) {
-        case SensorKind::JointAngle: table.columns[c++].push_back(plant.joint_angle(sen.joint - 1, q)); break;
-        case SensorKind::Strain:
-          table.columns[c++].push_back(0.0 - sen.half_thickness * plant.curvature(sen.link - 1, sen.position, q));
-          break;
+        case SensorKind::JointAngle: put(in.encoder_angle(sen.joint - 1, xp)); break;
+        case SensorKind::Strain: put(0.0 - sen.half_thickness * plant.curvature(sen.link - 1, sen.position, q)); break;
         case SensorKind::TipAcceleration:
-          if (!have_acc) plant.forward_dynamics(q, qd, u_left, qdd_left), have_acc = true;
-          table.columns[c++].push_back(plant.tip_normal_acceleration(sen.link - 1, q, qd, qdd_left));
+          if (!have_acc) {  // with the command in force just before t
+            const Eigen::VectorXd u_right = in.u;
+            in.u = u_left;
+            in.joint_torques(xp);
+            in.u = u_right;
+            plant.forward_dynamics(q, qd, in.u_plant, qdd_left), have_acc = true;
+          }
+          put(plant.tip_normal_acceleration(sen.link - 1, q, qd, qdd_left));
           break;
         case SensorKind::TipPosition: {
           const Eigen::Vector2d p = plant.point_position(sen.link - 1, plant.basis(sen.link - 1).length(), q);
-          table.columns[c++].push_back(p.x());
-          table.columns[c++].push_back(p.y());
+          put(p.x());
+          put(p.y());
           break;
         }
       }
@@ -315,8 +387,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   u_left.setZero();
   if (ctrl.kind == ControllerKind::JointPd) {
     for (int j = 0; j < n; ++j) {
-      if (ctrl.rate > 0.0) in.u_hold(j) = in.pd(j, 0.0, x.head(nq), x.tail(nq));
-      else u_left(j) = in.pd(j, 0.0, x.head(nq), x.tail(nq));
+      if (ctrl.rate > 0.0) in.u_hold(j) = in.pd(j, 0.0, x.data());
+      else u_left(j) = in.pd(j, 0.0, x.data());
     }
   }
   long next_out = 0;
@@ -341,19 +413,19 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
       sunrealtype tret = t;
       check(CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL), "CVode", in, tret, mem.get());
       t = tret;
-      in.torque(t, x.head(nq), x.tail(nq), u_left);
+      in.torque(t, x.data(), u_left);
       record(tout);
       ++next_out;
     }
     sunrealtype tret = t;
     check(CVode(mem.get(), t_seg_end, y.get(), &tret, CV_NORMAL), "CVode", in, tret, mem.get());
     t = t_seg_end;
-    in.torque(t, x.head(nq), x.tail(nq), u_left);  // left limit: still the old segment
+    in.torque(t, x.data(), u_left);  // left limit: still the old segment
     // Apply the sample at t_seg_end: controller update and the next segment's input value.
     const bool ctrl_sample = ctrl.kind == ControllerKind::JointPd && ctrl.rate > 0.0 &&
                              std::abs(t * ctrl.rate - std::round(t * ctrl.rate)) < 1e-9;
     if (ctrl_sample)
-      for (int j = 0; j < n; ++j) in.u_hold(j) = in.pd(j, t, x.head(nq), x.tail(nq));
+      for (int j = 0; j < n; ++j) in.u_hold(j) = in.pd(j, t, x.data());
     const double next_end = e + 1 < ev.size() ? ev[e + 1] : T;
     in.segment_mid = 0.5 * (t + next_end);
     if (next_out <= n_out && std::abs(out_time(next_out) - t) <= 1e-12 * std::max(1.0, T)) {

@@ -98,6 +98,8 @@ struct SensorSpec {
   int link = 1;                  //!< 1-based (Strain, TipAcceleration, TipPosition)
   double position = 0.0;         //!< x along the link [m] (Strain)
   double half_thickness = 0.0;   //!< h [m] (Strain)
+  double gain = 1.0;             //!< the sensor reads gain · value + bias (a calibration error)
+  double bias = 0.0;             //!< [the sensor's unit]
 };
 
 struct OutputSpec {

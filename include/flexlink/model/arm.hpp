@@ -4,6 +4,7 @@
 /// SI units, no behaviour. Models (modal bases, dynamics) are built from an ArmSpec and never change it.
 
 #include <Eigen/Core>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -67,15 +68,41 @@ struct PayloadSpec {
   double inertia = 0.0;  //!< I_p (J_p) about its centre, which sits at the tip [kg m^2]
 };
 
-//! Joint friction torque τ_f = −b θ̇ − F_c tanh(θ̇ / v_c): viscous plus a smoothed Coulomb law.
+//! Joint friction torque τ_f = −b θ̇ − (F_c + F_s e^{−(θ̇/v_s)²}) tanh(θ̇ / v_c): viscous plus a smoothed
+//! Coulomb law with a Stribeck breakaway excess F_s (stiction) that fades above v_s.
 struct JointFrictionSpec {
-  double viscous = 0.0;            //!< b [N m s/rad]
-  double coulomb = 0.0;            //!< F_c [N m]
-  double coulomb_velocity = 1e-3;  //!< v_c [rad/s], the smoothing velocity of the tanh law
+  double viscous = 0.0;              //!< b [N m s/rad]
+  double coulomb = 0.0;              //!< F_c [N m]
+  double coulomb_velocity = 1e-3;    //!< v_c [rad/s], the smoothing velocity of the tanh law
+  double stiction = 0.0;             //!< F_s [N m], breakaway torque in excess of F_c
+  double stribeck_velocity = 0.05;   //!< v_s [rad/s], where the excess has fallen to 1/e
+};
+
+//! The nonlinear (Coulomb + stiction) part of the joint friction torque at joint rate `rate` (sign: acts
+//! against the motion); the viscous part −b θ̇ is linear and handled with the damping.
+inline double nonlinear_friction_torque(const JointFrictionSpec& f, double rate) {
+  if (f.coulomb <= 0.0 && f.stiction <= 0.0) return 0.0;
+  double level = f.coulomb;
+  if (f.stiction > 0.0) level += f.stiction * std::exp(-(rate / f.stribeck_velocity) * (rate / f.stribeck_velocity));
+  return -level * std::tanh(rate / f.coulomb_velocity);
+}
+
+//! The drive between the commanded torque u_c and the joint, in the order the command passes through it:
+//! pure delay, first-order lag, dead zone, then (with joint_stiffness > 0) a gearbox spring with backlash to
+//! a motor inertia. All off by default (the torque reaches the joint unchanged).
+struct ActuatorSpec {
+  double delay = 0.0;            //!< d [s]: u_1(t) = u_c(t − d) (open-loop inputs only)
+  double lag = 0.0;              //!< T_a [s]: T_a τ̇_a = u_1 − τ_a; 0 = no lag
+  double dead_zone = 0.0;        //!< w [N m]: u_2 = sign(τ_a) max(|τ_a| − w, 0)
+  double joint_stiffness = 0.0;  //!< k [N m/rad]: 0 = rigid joint; else J_m θ̈_m = u_2 − k b(θ_m − θ) + τ_f(θ̇_m)
+  double motor_inertia = 0.0;    //!< J_m [kg m^2], required with joint_stiffness
+  double backlash = 0.0;         //!< total gap [rad] of the dead band b(·) of the gearbox spring
+  bool active() const { return delay > 0.0 || lag > 0.0 || dead_zone > 0.0 || joint_stiffness > 0.0; }
 };
 
 struct JointSpec {
   JointFrictionSpec friction;
+  ActuatorSpec actuator;
 };
 
 //! Property 6.4 approximations of the kinetic energy of a MultilinkPlant. Each one replaces H(q) by an
