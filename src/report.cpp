@@ -1,0 +1,379 @@
+#include "flexlink/ident/report.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <unsupported/Eigen/FFT>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "flexlink/error.hpp"
+#include "flexlink/io/csv.hpp"
+#include "flexlink/version.hpp"
+
+namespace fs = std::filesystem;
+
+namespace flexlink {
+namespace {
+
+std::string num(double x, int digits = 6) {
+  if (!std::isfinite(x)) return "null";
+  std::ostringstream o;
+  o << std::setprecision(digits) << x;
+  return o.str();
+}
+
+std::string escape_json(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          o += buf;
+        } else {
+          o += c;
+        }
+    }
+  }
+  return o;
+}
+std::string q(const std::string& s) { return "\"" + escape_json(s) + "\""; }
+
+std::string escape_html(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else if (c == '"') o += "&quot;";
+    else o += c;
+  }
+  return o;
+}
+
+std::string candidate_json(const CandidateFit& c, const std::string& indent) {
+  std::ostringstream o;
+  o << indent << "{\"name\": " << q(c.name()) << ", \"parameters\": {";
+  bool first = true;
+  std::ostringstream u;
+  for (std::size_t e = 0; e < c.effects.size(); ++e) {
+    const Effect& eff = c.effects[e];
+    const std::string prefix = c.effects.size() > 1 ? eff.name() + "." : "";
+    if (!eff.sensor.empty()) {
+      o << (first ? "" : ", ") << q(prefix + "sensor") << ": " << q(eff.sensor);
+      first = false;
+    }
+    for (std::size_t k = 0; k < eff.params.size(); ++k) {
+      o << (first ? "" : ", ") << q(prefix + eff.params[k].name) << ": " << num(c.values[e][k], 8);
+      u << (u.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": " << num(c.uncertainty[e][k], 3);
+      first = false;
+    }
+  }
+  o << "}, \"uncertainty\": {" << u.str() << "}, \"evidence\": " << q(c.evidence)
+    << ", \"nrmse_before\": " << num(c.nrmse_before) << ", \"nrmse_after\": " << num(c.nrmse_after)
+    << ", \"heldout_nrmse_before\": " << num(c.heldout_before) << ", \"heldout_nrmse_after\": " << num(c.heldout_after)
+    << ", \"delta_bic\": " << num(c.delta_bic) << ", \"screening\": " << num(c.screening, 4)
+    << ", \"significant\": " << (c.significant ? "true" : "false") << ", \"replays\": " << c.evaluations << "}";
+  return o.str();
+}
+
+// ---- SVG plots ------------------------------------------------------------------------------------------
+struct Series {
+  std::vector<double> x, y;
+  std::string colour, label;
+  double width = 1.2;
+};
+
+std::string svg_plot(const std::string& title, const std::string& xlabel, const std::vector<Series>& series,
+                     const std::vector<std::pair<double, double>>& shaded = {}, bool logy = false) {
+  const double W = 860, H = 240, L = 70, R = 20, T = 28, B = 38;
+  double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const Series& s : series)
+    for (std::size_t k = 0; k < s.x.size(); ++k) {
+      const double y = logy ? std::log10(std::max(s.y[k], 1e-300)) : s.y[k];
+      if (!std::isfinite(y)) continue;
+      x0 = std::min(x0, s.x[k]), x1 = std::max(x1, s.x[k]), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    }
+  if (!(x1 > x0)) x1 = x0 + 1.0;
+  if (!(y1 > y0)) y1 = y0 + 1.0, y0 -= 1.0;
+  const double pad = 0.05 * (y1 - y0);
+  y0 -= pad, y1 += pad;
+  auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
+  auto Y = [&](double y) { return T + (1.0 - (y - y0) / (y1 - y0)) * (H - T - B); };
+  std::ostringstream o;
+  o << std::setprecision(5);
+  o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' viewBox='0 0 " << W << " " << H
+    << "' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n";
+  for (const auto& [a, b] : shaded)
+    o << "<rect x='" << X(a) << "' y='" << T << "' width='" << std::max(1.0, X(b) - X(a)) << "' height='" << H - T - B
+      << "' fill='#f6d8a8' opacity='0.6'/>\n";
+  o << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B
+    << "' fill='none' stroke='#888'/>\n";
+  for (int i = 0; i <= 4; ++i) {  // ticks
+    const double yv = y0 + (y1 - y0) * i / 4.0, xv = x0 + (x1 - x0) * i / 4.0;
+    o << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << (logy ? "1e" + num(yv, 2) : num(yv, 3))
+      << "</text>\n<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv) << "' stroke='#eee'/>\n";
+    o << "<text x='" << X(xv) << "' y='" << H - B + 14 << "' text-anchor='middle'>" << num(xv, 3) << "</text>\n";
+  }
+  o << "<text x='" << L << "' y='" << T - 10 << "' font-size='13' font-weight='bold'>" << escape_html(title) << "</text>\n";
+  o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 6 << "' text-anchor='middle'>" << escape_html(xlabel) << "</text>\n";
+  double lx = W - R - 10;
+  for (auto it = series.rbegin(); it != series.rend(); ++it) {  // legend, right-aligned
+    lx -= 12.0 + 6.5 * static_cast<double>(it->label.size());
+    o << "<line x1='" << lx << "' x2='" << lx + 10 << "' y1='" << T - 14 << "' y2='" << T - 14 << "' stroke='" << it->colour
+      << "' stroke-width='2'/><text x='" << lx + 13 << "' y='" << T - 10 << "'>" << escape_html(it->label) << "</text>\n";
+  }
+  for (const Series& s : series) {
+    o << "<polyline fill='none' stroke='" << s.colour << "' stroke-width='" << s.width << "' points='";
+    // at most ~1500 points: min/max per pixel column keeps the envelope
+    const std::size_t n = s.x.size(), per = std::max<std::size_t>(1, n / 750);
+    for (std::size_t a = 0; a < n; a += per) {
+      std::size_t lo = a, hi = a;
+      for (std::size_t k = a; k < std::min(n, a + per); ++k) {
+        if (!std::isfinite(s.y[k])) continue;
+        if (!std::isfinite(s.y[lo]) || s.y[k] < s.y[lo]) lo = k;
+        if (!std::isfinite(s.y[hi]) || s.y[k] > s.y[hi]) hi = k;
+      }
+      for (std::size_t k : {std::min(lo, hi), std::max(lo, hi)}) {
+        const double y = logy ? std::log10(std::max(s.y[k], 1e-300)) : s.y[k];
+        if (std::isfinite(y)) o << X(s.x[k]) << "," << Y(y) << " ";
+      }
+    }
+    o << "'/>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+// Amplitude spectrum (Hann window) of a residual, up to `fmax`.
+void spectrum(const std::vector<double>& r_in, double dt, double fmax, std::vector<double>& f, std::vector<double>& a) {
+  std::vector<double> r;
+  for (double v : r_in) r.push_back(std::isfinite(v) ? v : 0.0);
+  const std::size_t N = r.size();
+  for (std::size_t k = 0; k < N; ++k) r[k] *= 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(k) / static_cast<double>(N - 1));
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> Y;
+  fft.fwd(Y, r);
+  f.clear(), a.clear();
+  const double df = 1.0 / (static_cast<double>(N) * dt);
+  for (std::size_t k = 1; k < N / 2 && k * df <= fmax; ++k) f.push_back(k * df), a.push_back(2.0 * std::abs(Y[k]) / static_cast<double>(N));
+}
+
+
+}  // namespace
+
+std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recording& rec) {
+  std::ostringstream o;
+  o << "{\n  \"flexlink_version\": " << q(FLEXLINK_VERSION_STRING) << ",\n  \"scenario\": " << q(nominal.path)
+    << ",\n  \"recording\": " << q(rec.path) << ",\n  \"samples\": " << rec.samples()
+    << ",\n  \"sample_period\": " << num(rec.sample_period) << ",\n  \"replay\": " << q(to_string(d.replay))
+    << ",\n  \"replay_reason\": " << q(d.replay_reason) << ",\n  \"verdict\": " << q(d.verdict) << ",\n  \"channels\": [";
+  for (std::size_t c = 0; c < d.channels.size(); ++c)
+    o << (c ? ", " : "") << "{\"name\": " << q(d.channels[c]) << ", \"missing\": " << d.missing[c]
+      << ", \"nrmse_nominal\": " << num(d.channel_nrmse_before[c])
+      << ", \"nrmse_fitted\": " << num(d.selected.empty() ? d.channel_nrmse_before[c] : d.selected[0].channel_nrmse_after[c]) << "}";
+  o << "],\n  \"effects\": [\n";
+  for (std::size_t i = 0; i < d.selected.size(); ++i) o << candidate_json(d.selected[i], "    ") << (i + 1 < d.selected.size() ? ",\n" : "\n");
+  o << "  ],\n  \"candidates\": [\n";
+  for (std::size_t i = 0; i < d.candidates.size(); ++i)
+    o << candidate_json(d.candidates[i], "    ") << (i + 1 < d.candidates.size() ? ",\n" : "\n");
+  o << "  ],\n  \"windows\": [";
+  for (std::size_t i = 0; i < d.windows.size(); ++i)
+    o << (i ? ", " : "") << "{\"start\": " << num(d.windows[i].start) << ", \"end\": " << num(d.windows[i].end)
+      << ", \"share\": " << num(d.windows[i].share, 4) << ", \"what\": " << q(d.windows[i].what) << "}";
+  o << "],\n  \"spectral\": [";
+  for (std::size_t i = 0; i < d.spectral.size(); ++i) {
+    const SpectralFinding& s = d.spectral[i];
+    o << (i ? ", " : "") << "{\"channel\": " << q(s.channel) << ", \"measured_hz\": " << num(s.measured_hz)
+      << ", \"model_hz\": " << (s.model_hz > 0 ? num(s.model_hz) : "null") << ", \"measured_bandwidth_hz\": " << num(s.measured_decay)
+      << ", \"model_bandwidth_hz\": " << (s.model_hz > 0 ? num(s.model_decay) : "null") << ", \"what\": " << q(s.what) << "}";
+  }
+  o << "],\n  \"run_time\": " << num(d.run_time, 4) << "\n}\n";
+  return o.str();
+}
+
+std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recording& rec) {
+  std::ostringstream o;
+  o << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>flexdiag: " << escape_html(nominal.name)
+    << "</title>\n<style>body{font-family:sans-serif;max-width:900px;margin:20px auto;color:#222}"
+       "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}"
+       "td:first-child,th:first-child{text-align:left}.ok{color:#1a7f37;font-weight:bold}.miss{color:#b42318;font-weight:bold}"
+       "tr.sig{background:#eef7ee}</style></head><body>\n";
+  o << "<h1>flexdiag report</h1>\n<p>Scenario <code>" << escape_html(nominal.path) << "</code>, recording <code>"
+    << escape_html(rec.path) << "</code> (" << rec.samples() << " samples, " << num(rec.sample_period * 1e3, 4)
+    << " ms). Replay: <b>" << to_string(d.replay) << "</b> — " << escape_html(d.replay_reason) << ".</p>\n";
+  o << "<p>Verdict: <span class='" << (d.selected.empty() ? "ok" : "miss") << "'>" << escape_html(d.verdict) << "</span>";
+  if (!d.selected.empty()) {
+    const CandidateFit& c = d.selected[0];
+    o << " — ";
+    for (std::size_t e = 0; e < c.effects.size(); ++e)
+      for (std::size_t k = 0; k < c.effects[e].params.size(); ++k)
+        o << escape_html(c.effects[e].name() + "." + c.effects[e].params[k].name) << " = " << num(c.values[e][k], 4) << " ± "
+          << num(c.uncertainty[e][k], 2) << " " << escape_html(c.effects[e].params[k].unit) << "; ";
+    o << "held-out NRMSE " << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << ".<br><small>"
+      << escape_html(c.evidence) << "</small>";
+  }
+  o << "</p>\n";
+  std::vector<std::pair<double, double>> shaded;
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, d.windows.size()); ++i) shaded.emplace_back(d.windows[i].start, d.windows[i].end);
+  for (std::size_t c = 0; c < d.channels.size(); ++c) {
+    o << "<h2>" << escape_html(d.channels[c]) << "</h2>\n";
+    std::vector<Series> s = {{d.t, d.measured[c], "#222", "measured", 1.0}, {d.t, d.nominal[c], "#d62728", "nominal", 1.2}};
+    if (!d.selected.empty()) s.push_back({d.t, d.fitted[c], "#1f77b4", "fitted", 1.2});
+    o << svg_plot(d.channels[c] + ": measured, nominal and fitted", "t [s]", s);
+    std::vector<double> r0(d.t.size()), r1(d.t.size());
+    for (std::size_t k = 0; k < d.t.size(); ++k) r0[k] = d.measured[c][k] - d.nominal[c][k], r1[k] = d.measured[c][k] - d.fitted[c][k];
+    std::vector<Series> rs = {{d.t, r0, "#d62728", "residual, nominal", 1.0}};
+    if (!d.selected.empty()) rs.push_back({d.t, r1, "#1f77b4", "residual, fitted", 1.0});
+    o << svg_plot(d.channels[c] + ": residual (shaded: the windows where it concentrates)", "t [s]", rs, shaded);
+    std::vector<double> f0, a0, f1, a1;
+    const double fmax = std::min(0.5 / rec.sample_period, 60.0);
+    spectrum(r0, rec.sample_period, fmax, f0, a0);
+    std::vector<Series> ss = {{f0, a0, "#d62728", "nominal", 1.0}};
+    if (!d.selected.empty()) spectrum(r1, rec.sample_period, fmax, f1, a1), ss.push_back({f1, a1, "#1f77b4", "fitted", 1.0});
+    o << svg_plot(d.channels[c] + ": residual amplitude spectrum", "f [Hz]", ss, {}, true);
+  }
+  o << "<h2>Where the nominal residual concentrates</h2>\n<table><tr><th>window [s]</th><th>share</th><th>what happens</th></tr>\n";
+  for (std::size_t i = 0; i < std::min<std::size_t>(5, d.windows.size()); ++i)
+    o << "<tr><td>" << num(d.windows[i].start, 4) << " – " << num(d.windows[i].end, 4) << "</td><td>"
+      << num(100.0 * d.windows[i].share, 3) << " %</td><td>" << escape_html(d.windows[i].what) << "</td></tr>\n";
+  o << "</table>\n<h2>Spectral findings</h2>\n<table><tr><th>channel</th><th>measured [Hz]</th><th>model [Hz]</th><th>finding</th></tr>\n";
+  for (const SpectralFinding& s : d.spectral)
+    o << "<tr><td>" << escape_html(s.channel) << "</td><td>" << num(s.measured_hz, 4) << "</td><td>"
+      << (s.model_hz > 0 ? num(s.model_hz, 4) : "—") << "</td><td>" << escape_html(s.what) << "</td></tr>\n";
+  o << "</table>\n<h2>Candidates</h2>\n<p>Kept when the held-out NRMSE falls by at least 10 % and ΔBIC &lt; −10.</p>\n"
+       "<table><tr><th>effect</th><th>parameters</th><th>screening</th><th>NRMSE train</th><th>NRMSE held out</th><th>ΔBIC</th><th>kept</th></tr>\n";
+  for (const CandidateFit& c : d.candidates) {
+    o << "<tr" << (c.significant ? " class='sig'" : "") << "><td>" << escape_html(c.name()) << "</td><td>";
+    for (std::size_t e = 0; e < c.effects.size(); ++e) {
+      if (!c.effects[e].sensor.empty()) o << escape_html(c.effects[e].sensor) << ": ";
+      for (std::size_t k = 0; k < c.effects[e].params.size(); ++k)
+        o << escape_html(c.effects[e].params[k].name) << " " << num(c.values[e][k], 4) << " ";
+    }
+    o << "</td><td>" << num(100.0 * std::max(0.0, c.screening), 3) << " %</td><td>" << num(c.nrmse_before, 4) << " → "
+      << num(c.nrmse_after, 4) << "</td><td>" << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << "</td><td>"
+      << num(c.delta_bic, 4) << "</td><td>" << (c.significant ? "yes" : "no") << "</td></tr>\n";
+  }
+  o << "</table>\n<p><small>flexlink " << FLEXLINK_VERSION_STRING << ", run time " << num(d.run_time, 3) << " s.</small></p>\n</body></html>\n";
+  return o.str();
+}
+
+std::string fitted_yaml(const Diagnosis& d, const Scenario& nominal, const Recording& rec) {
+  if (nominal.path.empty()) throw InputError("fitted.yaml: the nominal scenario must come from a file");
+  YAML::Node root = YAML::LoadFile(nominal.path);
+  const Scenario& f = d.fitted_scenario;
+  const bool closed = d.replay == ReplayMode::ClosedLoop;
+  // Physics: write every key an effect may have changed, from the fitted scenario (the single source).
+  YAML::Node links = root["links"];
+  for (std::size_t i = 0; i < f.arm.links.size(); ++i) {
+    const LinkSpec& l = f.arm.links[i];
+    YAML::Node link = links[i];
+    if (!l.sections.empty()) {
+      for (std::size_t k = 0; k < l.sections.size(); ++k) {
+        if (link["sections"][k]["flexural_rigidity"]) link["sections"][k]["flexural_rigidity"] = l.sections[k].flexural_rigidity;
+        else link["sections"][k]["flexural_rigidity"] = l.sections[k].flexural_rigidity;
+      }
+    } else if (link["flexural_rigidity"] || l.flexural_rigidity != nominal.arm.links[i].flexural_rigidity) {
+      link["flexural_rigidity"] = l.flexural_rigidity;
+    }
+    link["modes"]["count"] = l.modes.count;
+    YAML::Node z(YAML::NodeType::Sequence);
+    for (double v : l.modes.damping_ratio) z.push_back(v);
+    z.SetStyle(YAML::EmitterStyle::Flow);
+    link["modes"]["damping_ratio"] = z;
+  }
+  root["payload"]["mass"] = f.arm.payload.mass;
+  YAML::Node g(YAML::NodeType::Sequence);
+  g.push_back(f.arm.gravity.x());
+  g.push_back(f.arm.gravity.y());
+  g.SetStyle(YAML::EmitterStyle::Flow);
+  root["gravity"] = g;
+  if (f.arm.geometric_stiffening) root["dynamics"]["geometric_stiffening"] = true;
+  YAML::Node joints(YAML::NodeType::Sequence);
+  for (std::size_t j = 0; j < f.arm.joints.size(); ++j) {
+    const JointSpec& js = f.arm.joints[j];
+    YAML::Node joint, fr, act;
+    fr["viscous"] = js.friction.viscous;
+    fr["coulomb"] = js.friction.coulomb;
+    fr["coulomb_velocity"] = js.friction.coulomb_velocity;
+    if (js.friction.stiction > 0) fr["stiction"] = js.friction.stiction, fr["stribeck_velocity"] = js.friction.stribeck_velocity;
+    joint["friction"] = fr;
+    const ActuatorSpec& a = js.actuator;
+    if (a.delay > 0) act["delay"] = a.delay;
+    if (a.lag > 0) act["lag"] = a.lag;
+    if (a.dead_zone > 0) act["dead_zone"] = a.dead_zone;
+    if (a.joint_stiffness > 0) act["joint_stiffness"] = a.joint_stiffness, act["motor_inertia"] = a.motor_inertia;
+    if (a.backlash > 0) act["backlash"] = a.backlash;
+    if (act.size() > 0) joint["actuator"] = act;
+    joints.push_back(joint);
+  }
+  root["joints"] = joints;
+  for (std::size_t k = 0; k < f.sensors.size(); ++k) {
+    if (f.sensors[k].gain != 1.0) root["sensors"][k]["gain"] = f.sensors[k].gain;
+    if (f.sensors[k].bias != 0.0) root["sensors"][k]["bias"] = f.sensors[k].bias;
+  }
+  // Replay: the recording's torque (open loop) or the scenario's controller (closed loop).
+  const Scenario rs = replay_scenario(f, rec, closed ? ReplayMode::ClosedLoop : ReplayMode::OpenLoop);
+  if (!closed) {
+    root.remove("controller");
+    root.remove("trajectory");
+    YAML::Node in;
+    in["type"] = "file";
+    in["file"] = fs::absolute(rec.path).lexically_normal().string();
+    in["column"] = rec.input_names.size() == 1 ? YAML::Node(rec.input_names[0]) : YAML::Node(rec.input_names);
+    in["interpolation"] = "zoh";
+    root["input"] = in;
+    YAML::Node init;
+    YAML::Node th(YAML::NodeType::Sequence);
+    for (double v : rs.initial.theta) th.push_back(v);
+    th.SetStyle(YAML::EmitterStyle::Flow);
+    init["theta"] = th;
+    root["initial"] = init;
+  } else if (root["initial"]) {
+    root.remove("initial");  // the mode count may have changed; the closed-loop replay starts from the scenario's θ
+    if (!nominal.initial.theta.empty()) {
+      YAML::Node th(YAML::NodeType::Sequence);
+      for (double v : nominal.initial.theta) th.push_back(v);
+      th.SetStyle(YAML::EmitterStyle::Flow);
+      root["initial"]["theta"] = th;
+    }
+  }
+  YAML::Node sim;
+  sim["duration"] = rs.simulate.duration;
+  sim["integrator"] = to_string(rs.simulate.integrator);
+  sim["rtol"] = rs.simulate.rtol;
+  sim["atol"] = rs.simulate.atol;
+  sim["output_rate"] = rs.simulate.output_rate;
+  sim["max_steps"] = rs.simulate.max_steps;
+  root["simulate"] = sim;
+  root.remove("output");
+  root["name"] = nominal.name + "_fitted";
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << root;
+  std::string head = "# flexdiag: " + nominal.name + " with the physics found in " + rec.path + " (" + d.verdict + ").\n";
+  if (d.replay == ReplayMode::MultipleShooting)
+    head += "# The diagnosis replayed the recording in segments; this file replays it in one piece (it may drift).\n";
+  return head + e.c_str() + "\n";
+}
+
+void write_diagnosis(const std::string& out_dir, const Diagnosis& d, const Scenario& nominal, const Recording& rec) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error("cannot create '" + out_dir + "': " + ec.message());
+  const std::string json = report_json(d, nominal, rec), html = report_html(d, nominal, rec), yaml = fitted_yaml(d, nominal, rec);
+  write_file_atomically((fs::path(out_dir) / "fitted.yaml").string(), yaml);
+  write_file_atomically((fs::path(out_dir) / "report.html").string(), html);
+  write_file_atomically((fs::path(out_dir) / "report.json").string(), json);
+}
+
+}  // namespace flexlink
