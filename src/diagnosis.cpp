@@ -272,8 +272,8 @@ struct Fitter {
     nlopt_set_initial_step(opt, step.data());
     nlopt_set_min_objective(opt, nlopt_objective, this);
     nlopt_set_maxeval(opt, max_eval);
-    nlopt_set_xtol_rel(opt, 1e-3);
-    nlopt_set_ftol_rel(opt, 1e-5);
+    nlopt_set_xtol_rel(opt, 1e-4);
+    nlopt_set_ftol_rel(opt, 1e-7);
     double f = 0.0;
     nlopt_optimize(opt, x0.data(), &f);  // status: best point is tracked in objective() whatever it says
     nlopt_destroy(opt);
@@ -512,6 +512,7 @@ Scenario replay_scenario(const Scenario& model, const Recording& rec, ReplayMode
   s.input.kind = InputKind::Function;
   auto shared = std::make_shared<const Recording>(rec);
   s.input.function = RecordedInput{shared, rec.t.front()};
+  s.input.function_piecewise_constant = true;  // evaluated mid-segment, exactly as a zoh file input
   for (std::size_t k = 1; k < rec.t.size(); ++k) s.input.function_breakpoints.push_back(rec.t[k] - rec.t.front());
   // The arm starts at rest where the encoders say it is (calibration of the model's sensors removed).
   const int n = static_cast<int>(s.arm.links.size());
@@ -737,6 +738,24 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     if (a.significant != b.significant) return a.significant;
     return a.heldout_after < b.heldout_after;
   });
+
+  // ---- nested effects: stiction contains Coulomb friction (breakaway 0); the richer one must beat the
+  // simpler by the significance rule, or the simpler is ranked first.
+  auto index_of = [&](EffectKind k) {
+    for (std::size_t i = 0; i < fits.size(); ++i)
+      if (fits[i].effects.size() == 1 && fits[i].effects[0].kind == k) return static_cast<int>(i);
+    return -1;
+  };
+  if (!fits.empty() && fits[0].significant && fits[0].effects[0].kind == EffectKind::Stiction) {
+    const int c = index_of(EffectKind::CoulombFriction);
+    if (c > 0 && fits[static_cast<std::size_t>(c)].significant) {
+      const CandidateFit& simple = fits[static_cast<std::size_t>(c)];
+      const bool richer = fits[0].heldout_after <= (1.0 - opt.min_heldout_gain) * simple.heldout_after &&
+                          fits[0].delta_bic - simple.delta_bic < -opt.bic_threshold;
+      if (!richer) fits[0].significant = false;  // it adds nothing significant to the Coulomb law it contains
+    }
+    std::stable_sort(fits.begin(), fits.end(), [](const CandidateFit& a, const CandidateFit& b) { return a.significant > b.significant; });
+  }
 
   // ---- combinations: the best single effect with each of the next significant ones --------------------
   if (!fits.empty() && fits[0].significant) {

@@ -44,6 +44,7 @@ struct InputSpec {
   Interpolation interpolation = Interpolation::Zoh;
   std::function<void(double, Eigen::Ref<Eigen::VectorXd>)> function;  //!< u(t) (Function)
   std::vector<double> function_breakpoints;  //!< times where `function` is not smooth (Function)
+  bool function_piecewise_constant = false;  //!< `function` is constant between its breakpoints (a held sample)
 };
 
 enum class TrajectoryKind {

@@ -20,7 +20,7 @@ class InputSignal {
   void evaluate(double t, Eigen::Ref<Eigen::VectorXd> u) const;
   //! True when the signal is constant between breakpoints (step, pulse, zoh file).
   bool piecewise_constant() const {
-    if (spec_.kind == InputKind::Function) return false;
+    if (spec_.kind == InputKind::Function) return spec_.function_piecewise_constant;
     return spec_.kind != InputKind::File || spec_.interpolation == Interpolation::Zoh;
   }
   //! Times in (0, t_end) where u or its slope jumps; the integrator restarts there.

@@ -1,0 +1,112 @@
+// flexdiag's pipeline on recordings made by the modal model itself plus seeded sensor noise — a check of
+// the machinery (fit, selection, fitted.yaml), not the proof against the independent truth plant.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "flexlink/ident/diagnosis.hpp"
+#include "flexlink/ident/report.hpp"
+#include "flexlink/io/csv.hpp"
+#include "flexlink/sim/simulate.hpp"
+
+using namespace flexlink;
+namespace fs = std::filesystem;
+
+namespace {
+const char* kNominal = R"(name: selfcheck
+gravity: [0.0, 0.0]
+links:
+  - {length: 0.7, linear_density: 2.975, flexural_rigidity: 2.4507, hub: {inertia: 1.95e-3},
+     modes: {basis: unconstrained, count: 2, damping_ratio: 0.01}}
+payload: {mass: 0.117}
+joints: [{friction: {viscous: 0.002}}]
+input: {type: file, file: input.csv, column: tau1}
+sensors:
+  - {name: hub_angle, type: joint_angle}
+  - {name: strain_base, type: strain, position: 0.02, half_thickness: 0.0005}
+simulate: {duration: 4.0, output_rate: 500}
+)";
+
+struct Case {
+  fs::path dir;
+  Scenario nominal;
+  Recording rec;
+};
+
+// Writes the input, simulates `truth` (nominal + an effect), adds 0.5 % noise, reads it back as a recording.
+Case make_case(const std::string& name, void (*effect)(Scenario&)) {
+  Case c;
+  c.dir = fs::temp_directory_path() / ("flexlink_selfcheck_" + name);
+  fs::create_directories(c.dir);
+  CsvTable u;
+  u.names = {"t", "tau1"};
+  u.columns.resize(2);
+  for (int k = 0; k <= 2000; ++k) {
+    const double t = k / 500.0;
+    u.columns[0].push_back(t);
+    u.columns[1].push_back(0.15 * std::sin(2 * M_PI * 0.5 * t) + 0.05 * std::sin(2 * M_PI * 2.3 * t));
+  }
+  write_csv(u, (c.dir / "input.csv").string());
+  std::ofstream((c.dir / "nominal.yaml").string()) << kNominal;
+  c.nominal = load_scenario((c.dir / "nominal.yaml").string());
+  Scenario truth = c.nominal;
+  effect(truth);
+  const SimulationResult r = simulate(truth);
+  CsvTable rec;
+  rec.names = {"t", "tau1", "hub_angle", "strain_base"};
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (const std::string& n : rec.names) rec.columns.push_back(r.table.column(n));
+  for (std::size_t ch = 2; ch < 4; ++ch) {
+    double m = 0, s2 = 0;
+    for (double v : rec.columns[ch]) m += v;
+    m /= rec.columns[ch].size();
+    for (double v : rec.columns[ch]) s2 += (v - m) * (v - m);
+    const double sd = std::sqrt(s2 / rec.columns[ch].size());
+    for (double& v : rec.columns[ch]) v += 0.005 * sd * noise(rng);
+  }
+  write_csv(rec, (c.dir / "rec.csv").string());
+  c.rec = load_recording((c.dir / "rec.csv").string(), c.nominal);
+  return c;
+}
+}  // namespace
+
+// Coulomb friction 0.004 N m hidden: named first, its torque within 10 %, held-out NRMSE down by ≥ 30 %;
+// fitted.yaml replayed by simulate() gives the fitted curves back (1e-6 of each channel's range).
+TEST(DiagnosisSelfCheck, FindsCoulombFrictionAndFittedYamlReproducesIt) {
+  const Case c = make_case("coulomb", [](Scenario& s) {
+    s.arm.joints[0].friction.coulomb = 0.004;
+    s.arm.joints[0].friction.coulomb_velocity = 0.01;
+  });
+  DiagnosisOptions opt;
+  opt.replay = ReplayMode::OpenLoop;
+  const Diagnosis d = diagnose(c.nominal, c.rec, opt);
+  ASSERT_EQ(d.verdict, "missing: coulomb_friction");
+  EXPECT_NEAR(d.selected[0].values[0][0], 0.004, 0.1 * 0.004);
+  EXPECT_LT(d.selected[0].heldout_after, 0.7 * d.selected[0].heldout_before);
+  write_diagnosis((c.dir / "out").string(), d, c.nominal, c.rec);
+  const Scenario fitted = load_scenario((c.dir / "out" / "fitted.yaml").string());
+  const SimulationResult r = simulate(fitted);
+  for (std::size_t ch = 0; ch < d.channels.size(); ++ch) {
+    const auto& v = r.table.column(d.channels[ch]);
+    ASSERT_EQ(v.size(), d.fitted[ch].size());
+    double lo = 1e300, hi = -1e300, worst = 0;
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      lo = std::min(lo, v[k]), hi = std::max(hi, v[k]);
+      worst = std::max(worst, std::abs(v[k] - d.fitted[ch][k]));
+    }
+    EXPECT_LT(worst, 1e-6 * (hi - lo)) << d.channels[ch];
+  }
+}
+
+// The recording the nominal model made itself (noise only): verdict "nothing missing".
+TEST(DiagnosisSelfCheck, CleanRecordingNothingMissing) {
+  const Case c = make_case("clean", [](Scenario&) {});
+  DiagnosisOptions opt;
+  opt.replay = ReplayMode::OpenLoop;
+  const Diagnosis d = diagnose(c.nominal, c.rec, opt);
+  EXPECT_EQ(d.verdict, "nothing missing");
+}
