@@ -762,10 +762,41 @@ void MultilinkPlant::gravity_vector(const VecRef& q, VecOut g) const {
   bias_forces(q, false, -arm_.gravity, g);  // gravity acts like the base accelerating by −g_0
 }
 
+void MultilinkPlant::gravity_jacobian(const VecRef& q, MatOut dg) const {
+  check_sizes(q);
+  if (dg.rows() != nq_ || dg.cols() != nq_)
+    throw InputError("gravity_jacobian: the output must be " + std::to_string(nq_) + " × " + std::to_string(nq_));
+  pose(q);
+  dg.setZero();
+  // U_g = Σ_i f_i, f_i = −g_0ᵀR(α_i)h_i(δ_i) (the r_j of gravitational_energy() summed link by link), so
+  //   ∂²f_i/∂α² = g_0ᵀR h_i,  ∂²f_i/∂α∂δ = −g_0ᵀSR ∂h_i/∂δ,  ∂²f_i/∂δ² = −g_0ᵀR ∂²h_i/∂δ²,
+  // with ∂h_y/∂δ = m⁺φ(ℓ) + μ and, with stiffening only, ∂h_x/∂δ = −(m⁺G(ℓ) + G_ρ)δ, ∂²h_x/∂δ² = −(m⁺G(ℓ) + G_ρ).
+  const Eigen::Vector2d& g0 = arm_.gravity;
+  double beyond = arm_.payload.mass;  // m⁺: the mass moving with r_{i+1} and the links after it
+  for (int i = n_ - 1; i >= 0; --i) {
+    const Link& L = links_[i];
+    const double c = ws_.ca(i), s = ws_.sa(i);
+    const double gx = g0.x() * c + g0.y() * s, gy = -g0.x() * s + g0.y() * c;  // g_0ᵀR e_x, g_0ᵀR e_y
+    const double hx = beyond * (L.length + ws_.ue(i)) + L.moment + ws_.urho(i);
+    const double hy = beyond * ws_.we(i) + ws_.mud(i);
+    const auto a = A_.col(i);
+    dg.noalias() += (gx * hx + gy * hy) * a * a.transpose();
+    auto v = ws_.t1.segment(L.off, L.ne);  // ∂²f_i/∂α∂δ_i = g_xᵀ∂h_y/∂δ − g_yᵀ∂h_x/∂δ
+    v = gx * (beyond * L.mi.phi_tip + L.mi.mu);
+    if (stiff_) {
+      v += gy * (beyond * ws_.gl.segment(L.off, L.ne) + ws_.grho.segment(L.off, L.ne));
+      dg.block(L.off, L.off, L.ne, L.ne) += gx * (beyond * L.G_tip + L.G_rho);
+    }
+    dg.middleCols(L.off, L.ne).noalias() += a * v.transpose();
+    dg.middleRows(L.off, L.ne).noalias() += v * a.transpose();
+    beyond += L.body_mass;
+  }
+}
+
 double MultilinkPlant::coulomb(int joint, double rate) const {
   if (arm_.joints.empty()) return 0.0;
   const JointFrictionSpec& f = arm_.joints[joint].friction;
-  return f.coulomb > 0.0 ? -f.coulomb * std::tanh(rate / f.coulomb_velocity) : 0.0;
+  return nonlinear_friction_torque(f, rate);
 }
 
 void MultilinkPlant::coulomb_torques(const VecRef& qd, VecOut tau) const {

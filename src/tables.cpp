@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/modes/beam_modes.hpp"
 #include "flexlink/modes/make_basis.hpp"
@@ -27,24 +28,18 @@ CsvTable frequency_table(const ArmSpec& arm) {
 }
 
 CsvTable arm_frequency_table(const Plant& plant, const Eigen::VectorXd& q, bool clamped) {
-  const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
-  Eigen::MatrixXd H(nq, nq);
-  plant.inertia_matrix(q, H);
-  const Eigen::MatrixXd& K = plant.stiffness_matrix();
-  Eigen::VectorXd w2;
-  if (clamped) {
-    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K.bottomRightCorner(ne, ne), H.bottomRightCorner(ne, ne),
-                                                                 Eigen::EigenvaluesOnly);
-    w2 = es.eigenvalues();
-  } else {
-    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, H, Eigen::EigenvaluesOnly);
-    w2 = es.eigenvalues().tail(ne);  // the first n are the rigid-body zeros
-  }
+  const int n = plant.joints();
+  const bool gravity = plant.arm().gravity.norm() > 0.0;
+  // With gravity: at the static deflection (6.86) for q's joint angles, with the gravity stiffness ∂g/∂q (6.99).
+  const Eigen::VectorXd at = gravity ? static_equilibrium(plant, q.head(n)) : q;
+  Eigen::VectorXd w2 = natural_frequencies_squared(plant, at, clamped);
+  if (!clamped && !gravity) w2 = Eigen::VectorXd(w2.tail(w2.size() - n));  // the n rigid-body zeros left out
   CsvTable t;
   t.names = {"mode", "omega_rad_s", "freq_hz"};
   t.columns.assign(3, {});
   for (int i = 0; i < w2.size(); ++i) {
-    const double w = std::sqrt(std::max(0.0, w2(i)));
+    // an unstable (falling) mode, ω² < 0, is printed with ω = −√|ω²| (its growth rate)
+    const double w = w2(i) >= 0.0 ? std::sqrt(w2(i)) : -std::sqrt(-w2(i));
     t.columns[0].push_back(i + 1);
     t.columns[1].push_back(w);
     t.columns[2].push_back(w / (2.0 * M_PI));

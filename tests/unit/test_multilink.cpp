@@ -856,6 +856,7 @@ TEST(Multilink, StiffeningAndApproximationsDoNotAllocate) {
     p.coriolis_vector(q, qd, c);
     p.coriolis_matrix(q, qd, C);
     p.gravity_vector(q, g);
+    p.gravity_jacobian(q, dH);
     p.inverse_dynamics(q, qd, qdd, uu, res);
     p.point_jacobian(0, 0.1, q, J);
     const double e = p.kinetic_energy(q, qd) + p.potential_energy(q);

@@ -138,6 +138,11 @@ class MultilinkPlant final : public Plant {
   void coriolis_matrix(const VecRef& q, const VecRef& qd, MatOut C) const;
   //! g(q) = ∂U_g/∂q (6.70)-(6.72).
   void gravity_vector(const VecRef& q, VecOut g) const;
+  //! ∂g/∂q = ∂²U_g/∂q² (nq × nq, symmetric), analytic, with or without geometric stiffening: the gravity
+  //! stiffness blocks ∂g_θ/∂θ, ∂g_θ/∂δ, ∂g_δ/∂θ of (6.99) (and ∂g_δ/∂δ, which (6.99) neglects). From
+  //! U_g = −Σ_i g_0ᵀR(α_i)h_i(δ_i), h_i = m_i⁺(ℓ_i + u_i(ℓ_i), w_i(ℓ_i))ᵀ + (m_i r_i + ∫ρu_i, μ_iᵀδ_i)ᵀ with
+  //! m_i⁺ the mass beyond link i (hubs, links, payload) and α_i = a_iᵀq. Does not allocate.
+  void gravity_jacobian(const VecRef& q, MatOut dg) const;
   //! K: block diagonal, link i's block k_i of (6.79) on its δ_i, zero on θ (6.76).
   const Eigen::MatrixXd& stiffness_matrix() const { return K_; }
   //! D: 2ζ_jω_j on each modal coordinate plus the joint viscous friction b_j Bᵀ_j B_j.

@@ -16,9 +16,11 @@ namespace flexlink {
 //! straight, as their tip load).
 CsvTable frequency_table(const ArmSpec& arm);
 
-//! `mode,omega_rad_s,freq_hz` of the whole arm at configuration q (gravity stiffness left out): with the
-//! joints free the generalised eigenvalues of (K, H(q)) after the n rigid-body zeros; with the joints clamped
-//! those of (K_δδ, H_δδ(q)).
+//! `mode,omega_rad_s,freq_hz` of the whole arm at configuration q: with the joints free the generalised
+//! eigenvalues of (K, H(q)) after the n rigid-body zeros; with the joints clamped those of (K_δδ, H_δδ(q)).
+//! Under gravity the arm is taken at its static deflection for q's joint angles (static_equilibrium(), (6.86))
+//! with the gravity stiffness K + ∂g/∂q of (6.99) (natural_frequencies_squared()), and with the joints free the
+//! n pendulum modes are listed too (all dofs rows, ascending; an unstable one has ω = −√|ω²|).
 CsvTable arm_frequency_table(const Plant& plant, const Eigen::VectorXd& q, bool joints_clamped);
 
 //! `x,phi1,phi2,…` sampled at `points` ≥ 2 equally spaced positions on [0, ℓ] (d-th derivative).
