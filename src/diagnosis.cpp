@@ -16,6 +16,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/sim/simulate.hpp"
 #include "format.hpp"
+#include "linear_replay.hpp"
 
 namespace flexlink {
 
@@ -40,11 +41,11 @@ namespace {
 using Channels = std::vector<std::vector<double>>;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Integrator settings of every replay (and of fitted.yaml): Adams for smooth models, BDF where a stiff
-// element (gear spring, sharp friction law) is present.
+// Integrator settings of every replay (and of fitted.yaml): Adams, or BDF with a gearbox spring (stiff).
 void replay_integrator(Scenario& s) {
   const JointSpec& j = s.arm.joints.at(0);
-  const bool stiff = j.actuator.joint_stiffness > 0.0 || j.friction.coulomb > 0.0 || j.friction.stiction > 0.0;
+  // (the fitted Coulomb law's slope F_c/v_c, v_c = 0.01 rad/s, is far from stiff for these arms)
+  const bool stiff = j.actuator.joint_stiffness > 0.0;
   s.simulate.integrator = stiff ? Integrator::CvodeBdf : Integrator::CvodeAdams;
   s.simulate.rtol = 1e-5;  // integration error stays two orders below realistic sensor noise
   s.simulate.atol = 1e-9;
@@ -84,6 +85,7 @@ struct Problem {
   std::vector<std::pair<std::size_t, std::size_t>> segments;  // [first, last) sample of each segment
   std::size_t n_train = 0;
   std::atomic<int> replays{0};
+  bool fast = true;  // exact discretisation for linear models (DiagnosisOptions::exact_linear_replay)
 
   std::size_t samples() const { return rec->t.size(); }
 
@@ -106,6 +108,21 @@ struct Problem {
         }
       }
     };
+    if (mode != ReplayMode::ClosedLoop && fast) {
+      if (const auto lin = detail::LinearReplay::make(model, *rec)) {
+        if (mode == ReplayMode::OpenLoop) {
+          lin->run(0, samples(), replay_scenario(model, *rec, mode).initial.theta, {}, {}, {}, out);
+          return out;
+        }
+        std::vector<double> delta, delta_dot;
+        for (const auto& [first, last] : segments) {
+          Scenario s = model;
+          segment_start(s, first);
+          lin->run(first, last, s.initial.theta, s.initial.theta_dot, delta, delta_dot, out, &delta, &delta_dot);
+        }
+        return out;
+      }
+    }
     if (mode != ReplayMode::MultipleShooting) {
       fill(simulate(replay_scenario(model, *rec, mode)), 0, samples());
       return out;
@@ -535,6 +552,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   if (nominal.arm.links.empty()) throw InputError("diagnose: the scenario has no links");
   Problem P;
   P.nominal = nominal;
+  P.fast = opt.exact_linear_replay;
   P.rec = std::make_shared<const Recording>(recording);
   const std::size_t N = P.samples();
   Diagnosis D;
@@ -660,8 +678,10 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       f.objective({});
     } else {
       if (start.size() == np) f.minimise(start, opt.max_evaluations);
-      // a second start from the typical value when the first did not explain half the residual
-      if (start.size() != np || f.best_J > 0.5 * J0) f.minimise(guess, opt.max_evaluations);
+      // a second start from the typical value when there was no first, or when the first fell well short of
+      // what the screening promised (a non-convex fit)
+      if (start.size() != np || (screening >= 0.1 && f.best_J > J0 * (1.0 - 0.5 * screening)))
+        f.minimise(guess, opt.max_evaluations);
       // gravity's sign is not known a priori
       for (const Effect& e : effects)
         if (e.kind == EffectKind::Gravity && effects.size() == 1 && f.best_J > 0.5 * J0) {
@@ -757,12 +777,29 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     std::stable_sort(fits.begin(), fits.end(), [](const CandidateFit& a, const CandidateFit& b) { return a.significant > b.significant; });
   }
 
-  // ---- combinations: the best single effect with each of the next significant ones --------------------
-  if (!fits.empty() && fits[0].significant) {
+  // ---- combinations: the best single effect with each of the next significant ones, when it leaves a
+  // held-out residual well above the sensor noise (estimated from second differences of each measurement:
+  // var(Δ²y) = 6σ² for white noise; the signal's own Δ² is negligible when it is well sampled)
+  double floor_nrmse = 0.0;
+  for (std::size_t c = 0; c < P.channels.size(); ++c) {
+    double s2 = 0.0, n = 0.0;
+    for (std::size_t k = 1; k + 1 < N; ++k) {
+      const double d2 = P.measured[c][k + 1] - 2.0 * P.measured[c][k] + P.measured[c][k - 1];
+      if (std::isfinite(d2)) s2 += d2 * d2, n += 1.0;
+    }
+    const double var_noise = n > 0 ? s2 / (6.0 * n) : 0.0;
+    floor_nrmse += std::sqrt(var_noise * static_cast<double>(N) / P.variance(c, 2)) / static_cast<double>(P.channels.size());
+  }
+  D.noise_floor_nrmse = floor_nrmse;
+  if (!fits.empty() && fits[0].significant && fits[0].heldout_after > 2.0 * floor_nrmse) {
     const CandidateFit& best = fits[0];
     std::vector<CandidateFit> pairs;
     for (std::size_t i = 1; i < fits.size() && pairs.size() < 3; ++i) {
       if (!fits[i].significant || fits[i].effects[0].kind == best.effects[0].kind) continue;
+      const auto nested = [](EffectKind a, EffectKind b) {  // stiction contains Coulomb friction
+        return (a == EffectKind::Stiction && b == EffectKind::CoulombFriction) || (b == EffectKind::Stiction && a == EffectKind::CoulombFriction);
+      };
+      if (nested(fits[i].effects[0].kind, best.effects[0].kind)) continue;
       std::vector<double> start;
       for (std::size_t e = 0; e < 2; ++e) {
         const CandidateFit& src = e == 0 ? best : fits[i];

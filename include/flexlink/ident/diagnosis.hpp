@@ -45,6 +45,10 @@ struct DiagnosisOptions {
   double min_screening = 0.02;      //!< candidates whose first-order sensitivity explains less of the residual are not fitted
   double segment_duration = 2.0;    //!< [s] multiple-shooting segment length
   double divergence_nrmse = 1.0;    //!< open-loop joint-angle NRMSE (worse than the measurement's mean) above which Auto switches to multiple shooting
+  //! Replay models whose dynamics are linear (one link; viscous friction, damping, payload, EI, lag, delay,
+  //! a gearbox spring without backlash, sensor calibration, more modes) by their exact zero-order-hold
+  //! discretisation instead of CVODE: the same answer within the integrator's tolerance, ~100× faster.
+  bool exact_linear_replay = true;
   std::function<void(const std::string&)> progress;  //!< one line per fitted candidate (flexdiag: stderr)
 };
 
@@ -95,6 +99,9 @@ struct Diagnosis {
   std::vector<CandidateFit> candidates;        //!< every fit, ranked by held-out NRMSE after
   std::vector<CandidateFit> selected;          //!< kept (0 or 1 entry: a single effect or a pair)
   std::string verdict;                         //!< "nothing missing" or "missing: NAME[+NAME]"
+  //! NRMSE that white sensor noise alone would leave (from second differences of the measurements); pairs
+  //! of effects are tried only when the best single one leaves more than twice this.
+  double noise_floor_nrmse = 0.0;
   Scenario fitted_scenario;                    //!< nominal + the selected effects, replaying the recording
   double run_time = 0.0;                       //!< [s] wall clock
 };

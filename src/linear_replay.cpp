@@ -1,0 +1,172 @@
+#include "linear_replay.hpp"
+
+#include <unsupported/Eigen/MatrixFunctions>
+#include <cmath>
+#include <random>
+
+namespace flexlink::detail {
+
+namespace {
+// Φ = e^{A h}, Γ = ∫₀ʰ e^{A s} ds B, from the exponential of the augmented [A B; 0 0] h.
+void discretise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double h, Eigen::MatrixXd& phi, Eigen::MatrixXd& gam) {
+  const Eigen::Index n = A.rows(), m = B.cols();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * h;
+  M.topRightCorner(n, m) = B * h;
+  const Eigen::MatrixXd E = M.exp();
+  phi = E.topLeftCorner(n, n);
+  gam = E.topRightCorner(n, m);
+}
+}  // namespace
+
+std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Recording& rec) {
+  const ArmSpec& arm = model.arm;
+  if (arm.links.size() != 1 || arm.joints.size() != 1 || !rec.uniform) return nullptr;
+  if (arm.geometric_stiffening || arm.inertia_approximation != InertiaApproximation::Exact) return nullptr;
+  if (arm.gravity.norm() != 0.0 || model.controller.kind != ControllerKind::None) return nullptr;
+  const JointSpec& j = arm.joints[0];
+  if (j.friction.coulomb > 0.0 || j.friction.stiction > 0.0) return nullptr;
+  if (j.actuator.dead_zone > 0.0 || j.actuator.backlash > 0.0) return nullptr;
+  if (j.actuator.joint_stiffness > 0.0 && !(j.actuator.motor_inertia > 0.0)) return nullptr;
+
+  std::unique_ptr<LinearReplay> r(new LinearReplay);
+  r->model_ = model;
+  r->rec_ = std::make_shared<const Recording>(rec);
+  r->plant_ = make_plant(arm);
+  const Plant& P = *r->plant_;
+  const int nq = r->nq_ = P.dofs();
+  int nx = 2 * nq;
+  if (j.actuator.lag > 0.0) r->lag_ = nx++;
+  if (j.actuator.joint_stiffness > 0.0) r->motor_ = nx, nx += 2;
+  r->nx_ = nx;
+  r->k_spring_ = j.actuator.joint_stiffness;
+
+  // Probe the plant: q̈ = F [q; q̇] + F_u u_p, and the encoder row s (θ_joint = s q).
+  Eigen::MatrixXd F(nq, 2 * nq);
+  Eigen::VectorXd Fu(nq), q = Eigen::VectorXd::Zero(nq), qd = Eigen::VectorXd::Zero(nq), qdd(nq), u = Eigen::VectorXd::Zero(1);
+  Eigen::RowVectorXd s(nq);
+  for (int i = 0; i < 2 * nq; ++i) {
+    q.setZero(), qd.setZero();
+    (i < nq ? q(i) : qd(i - nq)) = 1.0;
+    P.forward_dynamics(q, qd, u, qdd);
+    F.col(i) = qdd;
+    if (i < nq) s(i) = P.joint_angle(0, q);
+  }
+  q.setZero(), qd.setZero(), u(0) = 1.0;
+  P.forward_dynamics(q, qd, u, qdd);
+  Fu = qdd;
+  // Linearity gate: a random state and input must satisfy superposition to 1e-9.
+  {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> nd;
+    for (int i = 0; i < nq; ++i) q(i) = 0.1 * nd(rng), qd(i) = nd(rng);
+    u(0) = nd(rng);
+    P.forward_dynamics(q, qd, u, qdd);
+    Eigen::VectorXd x(2 * nq);
+    x << q, qd;
+    const Eigen::VectorXd lin = F * x + Fu * u(0);
+    if ((qdd - lin).norm() > 1e-9 * (1.0 + lin.norm())) return nullptr;
+  }
+
+  // ẋ = A x + B v for the command v.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nx, nx), B = Eigen::MatrixXd::Zero(nx, 1);
+  A.block(0, nq, nq, nq).setIdentity();
+  A.block(nq, 0, nq, 2 * nq) = F;
+  // the torque reaching the joint: gearbox spring, else the lag state, else the command
+  Eigen::RowVectorXd up = Eigen::RowVectorXd::Zero(nx);
+  double up_v = 0.0;
+  if (r->motor_ >= 0) {
+    up.head(nq) = -r->k_spring_ * s;
+    up(r->motor_) = r->k_spring_;
+  } else if (r->lag_ >= 0) {
+    up(r->lag_) = 1.0;
+  } else {
+    up_v = 1.0;
+  }
+  A.block(nq, 0, nq, nx) += Fu * up;
+  B.block(nq, 0, nq, 1) += Fu * up_v;
+  if (r->lag_ >= 0) {
+    A(r->lag_, r->lag_) = -1.0 / j.actuator.lag;
+    B(r->lag_, 0) = 1.0 / j.actuator.lag;
+  }
+  if (r->motor_ >= 0) {  // J_m θ̈_m = drive − spring
+    const int m = r->motor_;
+    const double Jm = j.actuator.motor_inertia;
+    A(m, m + 1) = 1.0;
+    A.row(m + 1) -= up / Jm;
+    if (r->lag_ >= 0) A(m + 1, r->lag_) += 1.0 / Jm;
+    else B(m + 1, 0) += 1.0 / Jm;
+  }
+  const double Ts = rec.sample_period;
+  const double d = j.actuator.delay / Ts;
+  r->delay_samples_ = static_cast<long>(std::floor(d + 1e-9));
+  r->delay_fraction_ = d - static_cast<double>(r->delay_samples_);
+  if (r->delay_fraction_ < 1e-9) r->delay_fraction_ = 0.0;
+  if (r->delay_fraction_ > 0.0) discretise(A, B, r->delay_fraction_ * Ts, r->phi_a_, r->gam_a_);
+  discretise(A, B, (1.0 - r->delay_fraction_) * Ts, r->phi_b_, r->gam_b_);
+  return r;
+}
+
+void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<double>& theta0,
+                       const std::vector<double>& theta_dot0, const std::vector<double>& delta0,
+                       const std::vector<double>& delta_dot0, std::vector<std::vector<double>>& out,
+                       std::vector<double>* delta_end, std::vector<double>* delta_dot_end) const {
+  const Plant& P = *plant_;
+  const int nq = nq_;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(nx_);
+  x(0) = theta0.empty() ? 0.0 : theta0[0];
+  x(nq) = theta_dot0.empty() ? 0.0 : theta_dot0[0];
+  for (int i = 1; i < nq; ++i) {
+    x(i) = delta0.size() == static_cast<std::size_t>(nq - 1) ? delta0[i - 1] : 0.0;
+    x(nq + i) = delta_dot0.size() == static_cast<std::size_t>(nq - 1) ? delta_dot0[i - 1] : 0.0;
+  }
+  if (motor_ >= 0) x(motor_) = P.joint_angle(0, x.head(nq)), x(motor_ + 1) = P.joint_rate(0, x.head(nq), x.segment(nq, nq));
+  const std::vector<double>& u = rec_->inputs[0];
+  // command applied on [t_k + a, ...) with the delay: sample k − m − 1 before t_k + f·Ts, k − m after
+  auto command = [&](long k) { return k >= 0 && k < static_cast<long>(u.size()) ? u[static_cast<std::size_t>(k)] : 0.0; };
+  Eigen::VectorXd qdd(nq), up(1), xn(nx_);
+  const std::vector<SensorSpec>& sensors = model_.sensors;
+  const double tip_l = P.basis(0).length();
+  for (std::size_t k = first; k < last; ++k) {
+    const long kk = static_cast<long>(k);
+    const auto q = x.head(nq), qd = x.segment(nq, nq);
+    // record row k (state at t_k; the acceleration with the torque in force just before t_k)
+    std::size_t c = 0;
+    bool have_acc = false;
+    for (const SensorSpec& sen : sensors) {
+      auto put = [&](double v) { out[c++][k] = sen.gain * v + sen.bias; };
+      switch (sen.kind) {
+        case SensorKind::JointAngle: put(motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)); break;
+        case SensorKind::Strain: put(0.0 - sen.half_thickness * P.curvature(0, sen.position, q)); break;
+        case SensorKind::TipAcceleration:
+          if (!have_acc) {
+            if (motor_ >= 0) up(0) = k_spring_ * (x(motor_) - P.joint_angle(0, q));
+            else if (lag_ >= 0) up(0) = x(lag_);
+            else up(0) = k == first ? 0.0 : command(kk - 1 - delay_samples_);
+            P.forward_dynamics(q, qd, up, qdd);
+            have_acc = true;
+          }
+          put(P.tip_normal_acceleration(0, q, qd, qdd));
+          break;
+        case SensorKind::TipPosition: {
+          const Eigen::Vector2d p = P.point_position(0, tip_l, q);
+          put(p.x());
+          put(p.y());
+          break;
+        }
+      }
+    }
+    if (k + 1 == last) break;
+    if (delay_fraction_ > 0.0) {
+      xn.noalias() = phi_a_ * x + gam_a_ * command(kk - delay_samples_ - 1);
+      x.noalias() = phi_b_ * xn + gam_b_ * command(kk - delay_samples_);
+    } else {
+      xn.noalias() = phi_b_ * x + gam_b_ * command(kk - delay_samples_);
+      x = xn;
+    }
+  }
+  if (delta_end) delta_end->assign(x.data() + 1, x.data() + nq);
+  if (delta_dot_end) delta_dot_end->assign(x.data() + nq + 1, x.data() + 2 * nq);
+}
+
+}  // namespace flexlink::detail

@@ -1,0 +1,103 @@
+// The diagnosis' exact zero-order-hold replay (src/linear_replay.hpp) equals CVODE (simulate()) on the same
+// scenario, with every linear drive effect on, and refuses the nonlinear models.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "../../src/linear_replay.hpp"
+#include "flexlink/ident/diagnosis.hpp"
+#include "flexlink/io/csv.hpp"
+#include "flexlink/sim/simulate.hpp"
+#include "support/arms.hpp"
+
+using namespace flexlink;
+
+namespace {
+// A 2 s recording at 500 Hz of a rough torque (the replay's worst case: a new value every sample).
+Recording recording(const Scenario& s) {
+  CsvTable t;
+  t.names = {"t", "tau1"};
+  t.columns.resize(2);
+  for (int k = 0; k <= 1000; ++k) {
+    t.columns[0].push_back(k / 500.0);
+    t.columns[1].push_back(0.1 * std::sin(2 * M_PI * 1.3 * k / 500.0) + 0.02 * std::sin(1.7 * k * k));
+  }
+  for (const std::string& c : sensor_columns(s.sensors)) {
+    t.names.push_back(c);
+    t.columns.emplace_back(t.columns[0].size(), 0.0);
+  }
+  const std::string path = (std::filesystem::temp_directory_path() / "flexlink_linear_replay.csv").string();
+  write_csv(t, path);
+  return load_recording(path, s);
+}
+
+Scenario arm_with(void (*setup)(Scenario&)) {
+  Scenario s;
+  s.name = "linear_replay";
+  s.arm = test::deluca_panzer(3, BasisKind::Unconstrained, 0.01);
+  s.arm.joints[0].friction.viscous = 0.003;
+  s.input.columns = {"tau1"};
+  s.sensors = {{"hub", SensorKind::JointAngle, 1, 1, 0.0, 0.0},
+               {"strain", SensorKind::Strain, 1, 1, 0.02, 5e-4},
+               {"acc", SensorKind::TipAcceleration, 1, 1, 0.0, 0.0},
+               {"tip", SensorKind::TipPosition, 1, 1, 0.0, 0.0}};
+  s.sensors[0].gain = 1.03;
+  s.sensors[1].bias = 1e-6;
+  setup(s);
+  return s;
+}
+
+// max |fast − CVODE| over each channel relative to the channel's range
+void expect_equal_to_cvode(const Scenario& s, double tol) {
+  const Recording rec = recording(s);
+  const auto lin = detail::LinearReplay::make(s, rec);
+  ASSERT_TRUE(lin);
+  std::vector<std::vector<double>> fast(rec.channel_names.size(), std::vector<double>(rec.samples()));
+  lin->run(0, rec.samples(), {0.0}, {}, {}, {}, fast);
+  Scenario r = replay_scenario(s, rec, ReplayMode::OpenLoop);
+  r.simulate.rtol = 1e-11;
+  r.simulate.atol = 1e-13;
+  r.simulate.integrator = Integrator::CvodeBdf;
+  const SimulationResult sim = simulate(r);
+  for (std::size_t c = 0; c < rec.channel_names.size(); ++c) {
+    const auto& v = sim.table.column(rec.channel_names[c]);
+    ASSERT_EQ(v.size(), fast[c].size());
+    double lo = 1e300, hi = -1e300, worst = 0.0;
+    for (std::size_t k = 0; k < v.size(); ++k) lo = std::min(lo, v[k]), hi = std::max(hi, v[k]), worst = std::max(worst, std::abs(v[k] - fast[c][k]));
+    EXPECT_LT(worst, tol * (hi - lo)) << rec.channel_names[c];
+  }
+}
+}  // namespace
+
+// Plain arm (modal damping, viscous friction, sensor gain and bias): 1e-7 of each channel's range.
+TEST(LinearReplay, EqualsCvodePlain) { expect_equal_to_cvode(arm_with([](Scenario&) {}), 1e-7); }
+
+// With a lag, a delay of 3.4 samples (fractional: two sub-steps per sample) and a gearbox spring to a motor.
+TEST(LinearReplay, EqualsCvodeWithDrive) {
+  expect_equal_to_cvode(arm_with([](Scenario& s) {
+                          ActuatorSpec& a = s.arm.joints[0].actuator;
+                          a.lag = 0.004;
+                          a.delay = 3.4 / 500.0;
+                          a.joint_stiffness = 30.0;
+                          a.motor_inertia = 4e-4;
+                        }),
+                        1e-7);
+}
+
+// Nonlinear models are refused (CVODE replays them): Coulomb friction, dead zone, backlash, gravity,
+// geometric stiffening, two links, a controller.
+TEST(LinearReplay, RefusesNonlinearModels) {
+  const Scenario base = arm_with([](Scenario&) {});
+  const Recording rec = recording(base);
+  EXPECT_TRUE(detail::LinearReplay::make(base, rec));
+  std::vector<Scenario> bad(6, base);
+  bad[0].arm.joints[0].friction.coulomb = 0.01;
+  bad[1].arm.joints[0].actuator.dead_zone = 0.01;
+  bad[2].arm.joints[0].actuator.joint_stiffness = 30.0, bad[2].arm.joints[0].actuator.motor_inertia = 1e-4,
+  bad[2].arm.joints[0].actuator.backlash = 1e-3;
+  bad[3].arm.gravity = Eigen::Vector2d(0.0, -9.81);
+  bad[4].arm.geometric_stiffening = true;
+  bad[5].controller.kind = ControllerKind::JointPd;
+  for (const Scenario& s : bad) EXPECT_FALSE(detail::LinearReplay::make(s, rec));
+}
