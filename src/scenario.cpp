@@ -874,7 +874,7 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
 }
 
 ControllerSpec Parser::controller(const Value& v, std::size_t joints) const {
-  const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation"});
+  const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd"), {{"joint_pd", ControllerKind::JointPd}});
   const std::string per_joint = "one per joint";
@@ -884,6 +884,10 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints) const {
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
   if (const Value* rate = map.find("rate")) spec.rate = nonnegative(*rate);
   if (const Value* g = map.find("gravity_compensation")) spec.gravity_compensation = boolean(*g);
+  if (const Value* d = map.find("derivative")) {
+    spec.rate_from_encoder = choice<bool>(*d, {{"rate", false}, {"backward_difference", true}});
+    if (spec.rate_from_encoder && !(spec.rate > 0.0)) fail(*d, "backward_difference needs a sampled controller (rate > 0)");
+  }
   return spec;
 }
 

@@ -93,6 +93,9 @@ struct Integration {
   }
   Eigen::VectorXd ref_theta, ref_rate;  // moving reference, when the controller has one
   Eigen::VectorXd u_gravity;            // (6.86) gravity torque at the set point, when compensated
+  // What the controller reads from joint j's encoder: its joint_angle sensor's calibration applied.
+  std::vector<double> enc_gain, enc_bias, enc_prev;
+  bool first_sample = true;
   // (6.85) on the encoder's angle and rate; with a reference K_P (θ_d − θ) + K_D (θ̇_d − θ̇).
   double pd(int j, double t, const double* x) {
     double th_d = controller->setpoint[j], thd_d = 0.0;
@@ -101,8 +104,10 @@ struct Integration {
       th_d = ref_theta(j);
       thd_d = ref_rate(j);
     }
-    return controller->kp[j] * (th_d - encoder_angle(j, x)) + controller->kd[j] * (thd_d - encoder_rate(j, x)) +
-           u_gravity(j);
+    const double angle = enc_gain[j] * encoder_angle(j, x) + enc_bias[j];
+    double rate = enc_gain[j] * encoder_rate(j, x);
+    if (controller->rate_from_encoder) rate = first_sample ? 0.0 : (angle - enc_prev[j]) * controller->rate;
+    return controller->kp[j] * (th_d - angle) + controller->kd[j] * (thd_d - rate) + u_gravity(j);
   }
 };
 
@@ -248,6 +253,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
       throw InputError("joints[" + std::to_string(j) + "].actuator.delay: every joint must have the same delay");
   }
   in.delay = in.act.empty() ? 0.0 : in.act[0].delay;
+  if (s.controller.rate_from_encoder && !(s.controller.rate > 0.0))
+    throw InputError("controller.derivative: backward_difference needs a sampled controller (rate > 0)");
   if (in.delay > 0.0 && s.controller.kind != ControllerKind::None)
     throw InputError("joints[0].actuator.delay: a delay acts on the open-loop input only; remove the controller or the delay");
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(in.nx);
@@ -275,6 +282,11 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   in.plant = &plant;
   in.input = &input;
   in.controller = &ctrl;
+  in.enc_gain.assign(n, 1.0);
+  in.enc_bias.assign(n, 0.0);
+  in.enc_prev.assign(n, 0.0);
+  for (const SensorSpec& sen : s.sensors)
+    if (sen.kind == SensorKind::JointAngle) in.enc_gain[sen.joint - 1] = sen.gain, in.enc_bias[sen.joint - 1] = sen.bias;
   in.u = in.u_ff = in.u_hold = in.ref_theta = in.ref_rate = in.u_gravity = in.u_plant = Eigen::VectorXd::Zero(n);
   if (ctrl.kind == ControllerKind::JointPd && ctrl.gravity_compensation) {
     if (ctrl.reference) throw InputError("controller.gravity_compensation: needs a constant set point (no trajectory)");
@@ -389,7 +401,9 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     for (int j = 0; j < n; ++j) {
       if (ctrl.rate > 0.0) in.u_hold(j) = in.pd(j, 0.0, x.data());
       else u_left(j) = in.pd(j, 0.0, x.data());
+      in.enc_prev[j] = in.enc_gain[j] * in.encoder_angle(j, x.data()) + in.enc_bias[j];
     }
+    in.first_sample = false;
   }
   long next_out = 0;
   auto out_time = [&](long k) { return static_cast<double>(k) / opt.output_rate; };
@@ -425,7 +439,10 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     const bool ctrl_sample = ctrl.kind == ControllerKind::JointPd && ctrl.rate > 0.0 &&
                              std::abs(t * ctrl.rate - std::round(t * ctrl.rate)) < 1e-9;
     if (ctrl_sample)
-      for (int j = 0; j < n; ++j) in.u_hold(j) = in.pd(j, t, x.data());
+      for (int j = 0; j < n; ++j) {
+        in.u_hold(j) = in.pd(j, t, x.data());
+        in.enc_prev[j] = in.enc_gain[j] * in.encoder_angle(j, x.data()) + in.enc_bias[j];
+      }
     const double next_end = e + 1 < ev.size() ? ev[e + 1] : T;
     in.segment_mid = 0.5 * (t + next_end);
     if (next_out <= n_out && std::abs(out_time(next_out) - t) <= 1e-12 * std::max(1.0, T)) {

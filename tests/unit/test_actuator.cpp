@@ -188,3 +188,27 @@ sensors: [{name: hub, type: joint_angle, gain: 1.02, bias: 0.001}]
   EXPECT_NE(message("joints: [{actuator: {backlash: 0.01}}]\n").find("joints[0].actuator.backlash"), std::string::npos);
   EXPECT_NE(message("joints: [{actuator: {lagg: 0.01}}]\n").find("did you mean 'lag'"), std::string::npos);
 }
+
+// A digital PD (controller.derivative: backward_difference) reads the encoder as the joint_angle sensor
+// reports it (gain, bias) and differences it: τ_k = K_P(θ_d − y_k) − K_D (y_k − y_{k−1})·rate, y the
+// sensor reading, exactly (1e-12), with the first sample's rate 0.
+TEST(Actuator, DigitalPdReadsTheCalibratedEncoder) {
+  Scenario s = base(0.5);
+  s.input.kind = InputKind::None;
+  s.sensors[0].gain = 1.1;
+  s.sensors[0].bias = 0.002;
+  s.controller.kind = ControllerKind::JointPd;
+  s.controller.kp = {2.0};
+  s.controller.kd = {0.1};
+  s.controller.setpoint = {0.3};
+  s.controller.rate = 1000.0;
+  s.controller.rate_from_encoder = true;
+  const SimulationResult r = simulate(s);
+  const auto& y = r.table.column("hub");
+  const auto& tau = r.table.column("tau1");
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const double rate = k == 0 ? 0.0 : (y[k] - y[k - 1]) * 1000.0;
+    ASSERT_NEAR(tau[k], 2.0 * (0.3 - y[k]) - 0.1 * rate, 1e-12) << k;
+  }
+  EXPECT_GT(y.back(), 0.1);  // moving towards the set point
+}

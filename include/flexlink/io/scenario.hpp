@@ -81,6 +81,9 @@ struct ControllerSpec {
   double rate = 0.0;             //!< sampling rate [Hz]; 0 = continuous-time law
   //! Add the gravity torque at the set point, u_d = g_θ(θ_d, δ_d) with K δ_d + g_δ(θ_d, δ_d) = 0 (6.85)-(6.86).
   bool gravity_compensation = false;
+  //! Sampled law only: the rate as a digital controller gets it, (θ_k − θ_{k−1})·rate from the encoder
+  //! readings (0 at the first sample), instead of the true joint rate.
+  bool rate_from_encoder = false;
   //! Optional moving reference (θ_d(t), θ̇_d(t)); the law then is K_P (θ_d − θ) + K_D (θ̇_d − θ̇).
   std::function<void(double, Eigen::Ref<Eigen::VectorXd>, Eigen::Ref<Eigen::VectorXd>)> reference;
 };
