@@ -108,10 +108,16 @@ struct Problem {
         }
       }
     };
-    if (mode != ReplayMode::ClosedLoop && fast) {
-      if (const auto lin = detail::LinearReplay::make(model, *rec)) {
+    if (fast) {
+      const Scenario replayed = replay_scenario(model, *rec, mode == ReplayMode::ClosedLoop ? mode : ReplayMode::OpenLoop);
+      if (const auto lin = detail::LinearReplay::make(replayed, *rec)) {
+        if (mode == ReplayMode::ClosedLoop) {
+          const InitialSpec& i = replayed.initial;
+          lin->run(0, samples(), i.theta, i.theta_dot, i.delta, i.delta_dot, out);
+          return out;
+        }
         if (mode == ReplayMode::OpenLoop) {
-          lin->run(0, samples(), replay_scenario(model, *rec, mode).initial.theta, {}, {}, {}, out);
+          lin->run(0, samples(), replayed.initial.theta, {}, {}, {}, out);
           return out;
         }
         std::vector<double> delta, delta_dot;

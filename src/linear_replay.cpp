@@ -23,7 +23,14 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   const ArmSpec& arm = model.arm;
   if (arm.links.size() != 1 || arm.joints.size() != 1 || !rec.uniform) return nullptr;
   if (arm.geometric_stiffening || arm.inertia_approximation != InertiaApproximation::Exact) return nullptr;
-  if (arm.gravity.norm() != 0.0 || model.controller.kind != ControllerKind::None) return nullptr;
+  if (arm.gravity.norm() != 0.0) return nullptr;
+  const ControllerSpec& pd = model.controller;
+  const bool closed = pd.kind == ControllerKind::JointPd;
+  if (closed && (pd.kp.empty() || pd.kd.empty())) return nullptr;
+  if (closed && (std::abs(pd.rate * rec.sample_period - 1.0) > 1e-9 || pd.reference || pd.gravity_compensation ||
+                 model.input.kind != InputKind::None || model.trajectory.kind != TrajectoryKind::None ||
+                 model.arm.joints[0].actuator.delay > 0.0))
+    return nullptr;
   const JointSpec& j = arm.joints[0];
   if (j.friction.coulomb > 0.0 || j.friction.stiction > 0.0) return nullptr;
   if (j.actuator.dead_zone > 0.0 || j.actuator.backlash > 0.0) return nullptr;
@@ -31,6 +38,7 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
 
   std::unique_ptr<LinearReplay> r(new LinearReplay);
   r->model_ = model;
+  r->closed_loop_ = closed;
   r->rec_ = std::make_shared<const Recording>(rec);
   r->plant_ = make_plant(arm);
   const Plant& P = *r->plant_;
@@ -121,7 +129,14 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
     x(nq + i) = delta_dot0.size() == static_cast<std::size_t>(nq - 1) ? delta_dot0[i - 1] : 0.0;
   }
   if (motor_ >= 0) x(motor_) = P.joint_angle(0, x.head(nq)), x(motor_ + 1) = P.joint_rate(0, x.head(nq), x.segment(nq, nq));
-  const std::vector<double>& u = rec_->inputs[0];
+  const std::vector<double>& u_rec = rec_->inputs[0];
+  // closed loop: the PD's torques, computed sample by sample below
+  std::vector<double> u_pd(closed_loop_ ? last : 0, 0.0);
+  const std::vector<double>& u = closed_loop_ ? u_pd : u_rec;
+  const ControllerSpec& pd = model_.controller;
+  double enc_gain = 1.0, enc_bias = 0.0, y_prev = 0.0;
+  for (const SensorSpec& sen : model_.sensors)
+    if (sen.kind == SensorKind::JointAngle && sen.joint == 1) enc_gain = sen.gain, enc_bias = sen.bias;
   // command applied on [t_k + a, ...) with the delay: sample k − m − 1 before t_k + f·Ts, k − m after
   auto command = [&](long k) { return k >= 0 && k < static_cast<long>(u.size()) ? u[static_cast<std::size_t>(k)] : 0.0; };
   Eigen::VectorXd qdd(nq), up(1), xn(nx_);
@@ -155,6 +170,14 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
           break;
         }
       }
+    }
+    if (closed_loop_) {  // the PD's sample k (as simulate(): on the calibrated encoder reading)
+      const double y = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;
+      double rate = enc_gain * (motor_ >= 0 ? x(motor_ + 1) : P.joint_rate(0, q, qd));
+      if (pd.rate_from_encoder) rate = k == first ? 0.0 : (y - y_prev) * pd.rate;
+      y_prev = y;
+      u_pd[k] = pd.kp[0] * ((pd.setpoint.empty() ? 0.0 : pd.setpoint[0]) - y) - pd.kd[0] * rate;
+      out[c][k] = u_pd[k];
     }
     if (k + 1 == last) break;
     if (delay_fraction_ > 0.0) {

@@ -18,8 +18,10 @@ namespace flexlink::detail {
 class LinearReplay {
  public:
   //! nullptr when the model is not linear (Coulomb/stiction friction, dead zone, backlash, gravity,
-  //! geometric stiffening or inertia approximations, more than one link, a controller) or the recording's
-  //! sampling is not uniform.
+  //! geometric stiffening or inertia approximations, more than one link) or the recording's sampling is not
+  //! uniform. A joint PD is replayed in closed loop when it is sampled at the recording's rate with a
+  //! constant set point (no reference, no gravity compensation): the recorded torque is then not used, and
+  //! the PD's torque goes into the channel after the sensors' (out[sensor count]).
   static std::unique_ptr<LinearReplay> make(const Scenario& model, const Recording& rec);
 
   //! Sensor channels (in the model's sensor_columns order) at samples [first, last), written into
@@ -37,6 +39,7 @@ class LinearReplay {
   int nq_ = 0, nx_ = 0, lag_ = -1, motor_ = -1;
   double k_spring_ = 0.0;
   long delay_samples_ = 0;
+  bool closed_loop_ = false;
   double delay_fraction_ = 0.0;
   Eigen::MatrixXd phi_a_, gam_a_, phi_b_, gam_b_;  // over f·Ts and (1 − f)·Ts (only b when f = 0)
 };

@@ -86,18 +86,58 @@ TEST(LinearReplay, EqualsCvodeWithDrive) {
 }
 
 // Nonlinear models are refused (CVODE replays them): Coulomb friction, dead zone, backlash, gravity,
-// geometric stiffening, two links, a controller.
+// geometric stiffening, a PD not sampled at the recording's rate.
 TEST(LinearReplay, RefusesNonlinearModels) {
   const Scenario base = arm_with([](Scenario&) {});
   const Recording rec = recording(base);
   EXPECT_TRUE(detail::LinearReplay::make(base, rec));
-  std::vector<Scenario> bad(6, base);
+  std::vector<Scenario> bad(7, base);
   bad[0].arm.joints[0].friction.coulomb = 0.01;
   bad[1].arm.joints[0].actuator.dead_zone = 0.01;
   bad[2].arm.joints[0].actuator.joint_stiffness = 30.0, bad[2].arm.joints[0].actuator.motor_inertia = 1e-4,
   bad[2].arm.joints[0].actuator.backlash = 1e-3;
   bad[3].arm.gravity = Eigen::Vector2d(0.0, -9.81);
   bad[4].arm.geometric_stiffening = true;
-  bad[5].controller.kind = ControllerKind::JointPd;
+  bad[5].controller.kind = ControllerKind::JointPd;  // sampled at another rate than the recording
+  bad[5].controller.kp = bad[5].controller.kd = {1.0};
+  bad[5].controller.rate = 1000.0;
+  bad[6] = bad[5];
+  bad[6].controller.rate = 0.0;  // continuous-time law
   for (const Scenario& s : bad) EXPECT_FALSE(detail::LinearReplay::make(s, rec));
+}
+
+// Closed loop: a digital PD at the recording's rate (backward-difference rate on the calibrated encoder),
+// with a lag and a gearbox spring; sensors and the PD's torque equal CVODE's to 1e-6 of their ranges (the
+// tip acceleration's high-frequency content is where CVODE at rtol 1e-11 differs most, 2e-7).
+TEST(LinearReplay, ClosedLoopPdEqualsCvode) {
+  Scenario s = arm_with([](Scenario& x) {
+    x.arm.joints[0].actuator.lag = 0.004;
+    x.arm.joints[0].actuator.joint_stiffness = 200.0;
+    x.arm.joints[0].actuator.motor_inertia = 2e-3;
+    x.controller.kind = ControllerKind::JointPd;
+    x.controller.kp = {0.5};
+    x.controller.kd = {0.05};
+    x.controller.setpoint = {0.5};
+    x.controller.rate = 500.0;
+    x.controller.rate_from_encoder = true;
+  });
+  const Recording rec = recording(s);
+  Scenario r = replay_scenario(s, rec, ReplayMode::ClosedLoop);
+  const auto lin = detail::LinearReplay::make(r, rec);
+  ASSERT_TRUE(lin);
+  std::vector<std::vector<double>> fast(rec.channel_names.size() + 1, std::vector<double>(rec.samples()));
+  lin->run(0, rec.samples(), {0.0}, {}, {}, {}, fast);
+  r.simulate.rtol = 1e-11;
+  r.simulate.atol = 1e-13;
+  r.simulate.integrator = Integrator::CvodeBdf;
+  const SimulationResult sim = simulate(r);
+  std::vector<std::string> names = rec.channel_names;
+  names.push_back("tau1");
+  EXPECT_LT(std::abs(sim.table.column("hub").back()), 1.0);  // a stable loop (the overshoot settles)
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    const auto& v = sim.table.column(names[c]);
+    double lo = 1e300, hi = -1e300, worst = 0.0;
+    for (std::size_t k = 0; k < v.size(); ++k) lo = std::min(lo, v[k]), hi = std::max(hi, v[k]), worst = std::max(worst, std::abs(v[k] - fast[c][k]));
+    EXPECT_LT(worst, 1e-6 * (hi - lo)) << names[c];
+  }
 }
