@@ -320,16 +320,21 @@ Screening screen(Problem& P, const Effect& e, const Eigen::VectorXd& r0, const C
     out.explained = 1.0 - r1.squaredNorm() / std::max(r0.squaredNorm(), 1e-300);
     return out;
   }
-  // Zero effect = nominal; sensitivities about the guess of each parameter.
+  // Sensitivities where the effect is absent (its null values: the nominal model, or next to it at a
+  // bound), by a forward step into the search interval.
   std::vector<double> x(np);
-  for (std::size_t i = 0; i < np; ++i) x[i] = to_search(e.params[i], e.params[i].guess);
+  for (std::size_t i = 0; i < np; ++i) x[i] = to_search(e.params[i], e.params[i].null);
   const Channels base = f.run(x);
   const Eigen::VectorXd rb = P.train_residual(base);
   Eigen::MatrixXd S(rb.size(), static_cast<Eigen::Index>(np));
   for (std::size_t i = 0; i < np; ++i) {
     std::vector<double> xp = x;
-    const double h = e.params[i].log_scale ? 0.1 : 0.05 * std::max(e.params[i].upper - e.params[i].lower, 1e-12);
-    xp[i] += h;
+    const EffectParameter& p = e.params[i];
+    const double lo = to_search(p, p.lower), hi = to_search(p, p.upper);
+    double h = p.log_scale ? 0.3 : 0.01 * std::max(p.upper - p.lower, 1e-12);
+    if (x[i] + h > hi) h = -h;  // null at the upper bound: step inwards
+    xp[i] = std::clamp(x[i] + h, lo, hi);
+    h = xp[i] - x[i];
     S.col(static_cast<Eigen::Index>(i)) = (rb - P.train_residual(f.run(xp))) / h;  // ∂(model)/∂z
   }
   (void)nominal_sim;

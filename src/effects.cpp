@@ -160,23 +160,24 @@ std::vector<Effect> candidate_effects(const Scenario& nominal) {
     out.push_back(std::move(e));
   };
   add(EffectKind::CoulombFriction, {{"torque", "N m", 0.0, torque_scale, 0.01}});
+  // null values (the effect absent) default to 0 (EffectParameter::null); the others are set below
   add(EffectKind::ViscousFriction, {{"coefficient", "N m s/rad", 0.0, 1.0, 1e-3}});
   add(EffectKind::StructuralDamping, {{"ratio", "", 0.0, 0.3, 0.01}});
   add(EffectKind::PayloadMass, {{"mass", "kg", -arm.payload.mass, std::max(link_mass, arm.payload.mass), 0.05 * link_mass}});
   add(EffectKind::Gravity, {{"tilt", "rad", -1.5, 1.5, 0.05}});
-  add(EffectKind::ActuatorLag, {{"time_constant", "s", 1e-4, 0.3, 5e-3, true}});
+  add(EffectKind::ActuatorLag, {{"time_constant", "s", 1e-4, 0.3, 5e-3, true, 1e-4}});
   if (!closed_loop) add(EffectKind::TimeDelay, {{"delay", "s", 0.0, 0.1, 2e-3}});
   if (arm.links.back().modes.basis != BasisKind::Lumped) add(EffectKind::UnmodelledMode, {});
-  add(EffectKind::JointCompliance, {{"stiffness", "N m/rad", 0.01 * hub * w1 * w1, 1e4 * hub * w1 * w1, hub * w1 * w1, true},
-                                    {"motor_inertia", "kg m^2", 1e-3 * hub, 10.0 * hub, 0.3 * hub, true}});
+  add(EffectKind::JointCompliance, {{"stiffness", "N m/rad", 0.01 * hub * w1 * w1, 1e4 * hub * w1 * w1, hub * w1 * w1, true, 1e4 * hub * w1 * w1},
+                                    {"motor_inertia", "kg m^2", 1e-3 * hub, 10.0 * hub, 0.3 * hub, true, 1e-3 * hub}});
   add(EffectKind::CentrifugalStiffening, {});
-  add(EffectKind::StiffnessError, {{"factor", "", 0.5, 1.5, 1.0}});
+  add(EffectKind::StiffnessError, {{"factor", "", 0.5, 1.5, 1.0, false, 1.0}});
   for (const SensorSpec& sen : nominal.sensors) {
     if (sen.kind == SensorKind::TipPosition) continue;  // two columns; gain/bias per column not modelled
-    add(EffectKind::SensorGain, {{"gain", "", 0.5, 1.5, 1.0}}, sen.name);
+    add(EffectKind::SensorGain, {{"gain", "", 0.5, 1.5, 1.0, false, 1.0}}, sen.name);
     add(EffectKind::SensorBias, {{"bias", "", -1.0, 1.0, 0.0}}, sen.name);  // bounds set from the recording
   }
-  add(EffectKind::Backlash, {{"gap", "rad", 1e-5, 0.05, 1e-3, true}});
+  add(EffectKind::Backlash, {{"gap", "rad", 1e-5, 0.05, 1e-3, true, 1e-5}});
   add(EffectKind::DeadZone, {{"width", "N m", 0.0, torque_scale, 0.01}});
   add(EffectKind::Stiction, {{"coulomb", "N m", 0.0, torque_scale, 0.01}, {"breakaway", "N m", 0.0, torque_scale, 0.01}});
   return out;

@@ -19,6 +19,10 @@ Recording load_recording(const std::string& path, const Scenario& scenario, cons
   Recording r;
   r.path = path;
   r.input_names = columns.empty() ? scenario.input.columns : columns;
+  // A closed-loop scenario has no input of its own: its recordings carry the controller's torque as tauI
+  // (flexrecord's and flexsim's name).
+  if (r.input_names.empty() && scenario.controller.kind != ControllerKind::None)
+    for (std::size_t j = 1; j <= scenario.arm.links.size(); ++j) r.input_names.push_back("tau" + std::to_string(j));
   if (r.input_names.empty())
     throw InputError(path + ": the scenario names no input column (input: {file, column}) to replay");
   r.channel_names = sensor_columns(scenario.sensors);

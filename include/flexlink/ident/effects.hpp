@@ -18,6 +18,7 @@ struct EffectParameter {
   double lower = 0.0, upper = 0.0;
   double guess = 0.0;  //!< a typical value, the default start of the fit
   bool log_scale = false;  //!< searched in log(value) (time constants, stiffnesses spanning decades)
+  double null = 0.0;   //!< the value at which the effect is absent (or nearly: a bound), where screening starts
 };
 
 //! Which effect (the vocabulary of DESIGN.md, snake_case).
