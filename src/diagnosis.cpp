@@ -693,6 +693,24 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       // what the screening promised (a non-convex fit)
       if (start.size() != np || (screening >= 0.1 && f.best_J > J0 * (1.0 - 0.5 * screening)))
         f.minimise(guess, opt.max_evaluations);
+      // Multi-start where a replay is cheap (the exact discretisation applies): a grid of 5 points per
+      // parameter (4 per parameter in 2-D) across its search interval (log-spaced for the log-scale ones), 15 replays each.
+      if (np <= 2 && P.fast && P.mode != ReplayMode::MultipleShooting &&
+          detail::LinearReplay::make(replay_scenario(f.model(guess), *P.rec, P.mode), *P.rec)) {
+        const int per = np == 1 ? 5 : 4;
+        const int total = np == 1 ? per : per * per;
+        for (int g = 0; g < total; ++g) {
+          std::vector<double> x0(np);
+          int rem = g;
+          for (std::size_t i = 0; i < np; ++i) {
+            const double lo = to_search(*f.params[i], f.params[i]->lower), hi = to_search(*f.params[i], f.params[i]->upper);
+            x0[i] = lo + (hi - lo) * (0.5 + static_cast<double>(rem % per)) / per;
+            rem /= per;
+          }
+          f.minimise(x0, 15);
+        }
+        f.minimise(f.best_x, opt.max_evaluations);  // polish the best
+      }
       // gravity's sign is not known a priori
       for (const Effect& e : effects)
         if (e.kind == EffectKind::Gravity && effects.size() == 1 && f.best_J > 0.5 * J0) {
@@ -725,7 +743,15 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     for (std::size_t i = next++; i < candidates.size(); i = next++) {
       try {
         const Screening sc = screen(P, candidates[i], r0, nominal_sim);
-        if (sc.explained >= opt.min_screening || candidates[i].params.empty()) {
+        // cheap candidates (exact discretisation) are always fitted: a sensitivity at the null can vanish
+        // (a gear spring at its rigid bound) while the effect is large
+        Scenario probe = nominal;
+        std::vector<double> typical;
+        for (const EffectParameter& p : candidates[i].params) typical.push_back(p.guess);
+        candidates[i].apply(probe, typical);
+        const bool cheap = P.fast && mode != ReplayMode::MultipleShooting &&
+                           detail::LinearReplay::make(replay_scenario(probe, recording, mode), recording) != nullptr;
+        if (sc.explained >= opt.min_screening || candidates[i].params.empty() || cheap) {
           fits[i] = fit({candidates[i]}, sc.x_start, sc.explained);
         } else {  // its sensitivity explains next to nothing: not worth a fit
           CandidateFit& c = fits[i];

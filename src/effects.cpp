@@ -44,7 +44,7 @@ std::string Effect::describe() const {
     case EffectKind::CoulombFriction: return "joint Coulomb friction F_c tanh(θ̇/0.01) (joints[0].friction.coulomb)";
     case EffectKind::ViscousFriction: return "joint viscous friction b θ̇ (joints[0].friction.viscous)";
     case EffectKind::StructuralDamping:
-      return "Kelvin-Voigt structural damping, ζ_j = ζ_1 ω_j/ω_1 added to every mode (modes.damping_ratio)";
+      return "Kelvin-Voigt structural damping D = (2ζ_1/ω_1c) K, ω_1c the first clamped frequency: ζ_j = ζ_1 ω_j/ω_1c added to every mode (modes.damping_ratio)";
     case EffectKind::PayloadMass: return "extra tip payload mass (payload.mass)";
     case EffectKind::Gravity: return "gravity in a plane tilted from the horizontal, g = (0, −9.81 sin tilt) (gravity)";
     case EffectKind::ActuatorLag: return "first-order actuator lag T_a τ̇ = u − τ (joints[0].actuator.lag)";
@@ -86,13 +86,19 @@ void Effect::apply(Scenario& s, const std::vector<double>& p) const {
       break;
     case EffectKind::ViscousFriction: joint.friction.viscous += p[0]; break;
     case EffectKind::StructuralDamping: {
-      // ζ_j = ζ_1 ω_j / ω_1: a damping matrix proportional to K (Kelvin-Voigt), on top of the nominal ζ.
+      // Kelvin-Voigt: D = β K with β = 2ζ_1/ω_1c, ω_1c the link's first clamped (cantilever, with payload)
+      // frequency, so each mode of the model's basis gets ζ_j = ζ_1 ω_j/ω_1c on top of its nominal ζ.
       const auto plant = make_plant(arm);
       for (std::size_t i = 0; i < arm.links.size(); ++i) {
+        ArmSpec clamped = arm;
+        clamped.links[i].modes.basis = BasisKind::Constrained;
+        clamped.links[i].modes.count = 1;
+        clamped.links[i].modes.damping_ratio.assign(1, 0.0);
+        const double w1c = make_plant(clamped)->basis(static_cast<int>(i)).omega(0);
         const ModalBasis& b = plant->basis(static_cast<int>(i));
         ModesSpec& m = arm.links[i].modes;
         m.damping_ratio.resize(static_cast<std::size_t>(m.count), 0.0);
-        for (int j = 0; j < m.count; ++j) m.damping_ratio[j] += p[0] * b.omega(j) / b.omega(0);
+        for (int j = 0; j < m.count; ++j) m.damping_ratio[j] += p[0] * b.omega(j) / w1c;
       }
       break;
     }
