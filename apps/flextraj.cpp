@@ -6,8 +6,9 @@
 static const char* kUsage =
     "usage: flextraj SCENARIO.yaml [-o TRAJ.csv] [--quiet]\n"
     "Plans the scenario's trajectory section (type: polynomial | smooth_bang_bang | input_shaped |\n"
-    "frequency_inversion) for a one-link arm, writes t,tau1,theta1 (the hub angle; flat-output plans add\n"
-    "y,delta1_1,... in the planner's unconstrained modes) at simulate.output_rate, and prints a summary\n"
+    "frequency_inversion | optimal) for a one-link arm, writes t,tau1,theta1 (the hub angle; flat-output\n"
+    "plans add y,delta1_1,... in the planner's unconstrained modes, optimal plans delta1_1,... in the\n"
+    "scenario's basis) at simulate.output_rate, and prints a summary\n"
     "on stderr: peak torque,\n"
     "duration, the rigid-body bound T_min = 2 sqrt(J dtheta / tau_max) of (13) and the ratio to it, and the\n"
     "residual vibration when the plan is simulated open loop on the scenario's full model.\n"

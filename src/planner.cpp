@@ -31,9 +31,12 @@ FlatOutputModel planning_model(const Scenario& s) {
 
 FlatOutputPlan plan_trajectory(const Scenario& s) {
   const TrajectorySpec& t = s.trajectory;
-  if (t.kind == TrajectoryKind::InputShaped || t.kind == TrajectoryKind::FrequencyInversion)
+  if (t.kind == TrajectoryKind::InputShaped || t.kind == TrajectoryKind::FrequencyInversion ||
+      t.kind == TrajectoryKind::Optimal)
     throw InputError(std::string("trajectory.type: ") +
-                     (t.kind == TrajectoryKind::InputShaped ? "input_shaped" : "frequency_inversion") +
+                     (t.kind == TrajectoryKind::InputShaped         ? "input_shaped"
+                      : t.kind == TrajectoryKind::FrequencyInversion ? "frequency_inversion"
+                                                                     : "optimal") +
                      " is not a flat-output plan (this planner does polynomial and smooth_bang_bang); flexsim applies "
                      "it, C++ callers use plan_torque()");
   const FlatOutputModel m = planning_model(s);
@@ -81,8 +84,23 @@ FrequencyInversionPlan frequency_inversion_plan(const Scenario& s) {
   return FrequencyInversionPlan(tip_inversion_model(plant), smooth_rest_to_rest(d, t.duration, 3), 1e-12);
 }
 
+OptimalPlan optimal_trajectory_plan(const Scenario& s) {
+  const TrajectorySpec& t = s.trajectory;
+  if (t.kind != TrajectoryKind::Optimal) throw InputError("trajectory.type: not optimal");
+  OptimalOptions o;
+  o.objective = t.objective;
+  o.displacement = one_displacement(s);
+  o.duration = t.objective == OptimalObjective::MinimumTime ? 0.0 : t.duration;
+  o.tau_max = t.tau_max;
+  o.intervals = t.intervals;
+  o.solver = t.solver;
+  o.hessian = t.hessian;
+  return optimal_plan(OneLinkPlant(s.arm), o);
+}
+
 std::shared_ptr<const TorquePlan> plan_torque(const Scenario& s) {
   switch (s.trajectory.kind) {
+    case TrajectoryKind::Optimal: return std::make_shared<const OptimalPlan>(optimal_trajectory_plan(s));
     case TrajectoryKind::InputShaped: return std::make_shared<const InputShapedPlan>(input_shaped_plan(s));
     case TrajectoryKind::FrequencyInversion:
       return std::make_shared<const FrequencyInversionPlan>(frequency_inversion_plan(s));
@@ -123,9 +141,12 @@ double rigid_minimum_time(double J, double displacement, double tau_max) {
 namespace flexlink {
 
 CsvTable plan_table(const TorquePlan& plan, double rate) {
-  // Flat-output plans also give y and the planner's deformations.
+  // Flat-output plans also give y and the planner's deformations, optimal plans the deformations of their model.
   const auto* flat = dynamic_cast<const FlatOutputPlan*>(&plan);
-  const int ne = flat ? static_cast<int>(flat->model().omega.size()) : 0;
+  const auto* optimal = dynamic_cast<const OptimalPlan*>(&plan);
+  const int ne = flat      ? static_cast<int>(flat->model().omega.size())
+                 : optimal ? static_cast<int>(optimal->model().hub.size()) - 1
+                           : 0;
   CsvTable t;
   t.names = {"t", "tau1", "theta1"};
   if (flat) t.names.push_back("y");
@@ -137,6 +158,8 @@ CsvTable plan_table(const TorquePlan& plan, double rate) {
     t.columns[0].push_back(time);
     t.columns[1].push_back(plan.torque(time));
     t.columns[2].push_back(plan.hub_angle(time));
+    if (optimal)
+      for (int i = 0; i < ne; ++i) t.columns[3 + i].push_back(optimal->coordinate(time, 1 + i) + 0.0);
     if (!flat) continue;
     t.columns[3].push_back(flat->y(time));
     for (int i = 0; i < ne; ++i) t.columns[4 + i].push_back(flat->delta(time, i) + 0.0);  // no −0
@@ -151,6 +174,7 @@ const char* kind_name(TrajectoryKind k) {
     case TrajectoryKind::SmoothBangBang: return "smooth bang-bang";
     case TrajectoryKind::InputShaped: return "input-shaped";
     case TrajectoryKind::FrequencyInversion: return "frequency-inversion";
+    case TrajectoryKind::Optimal: return "optimal";
     case TrajectoryKind::None: break;
   }
   return "planned";
@@ -198,8 +222,9 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
   }
   std::ostringstream o;
   o.precision(5);
-  o << "Planned a " << kind_name(scenario.trajectory.kind) << " rest-to-rest motion of " << disp << " rad for '"
-    << scenario.name << "'";
+  const std::string kind = kind_name(scenario.trajectory.kind);
+  o << "Planned " << (std::string("aeio").find(kind[0]) != std::string::npos ? "an " : "a ") << kind
+    << " rest-to-rest motion of " << disp << " rad for '" << scenario.name << "'";
   if (flat) o << " on " << flat->model().omega.size() << " modes";
   o << ": duration " << r.duration << " s, peak torque " << r.peak_torque << " N m";
   if (bang_bang) o << " (bang-bang level " << r.level << " N m)";
@@ -208,6 +233,16 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
     << to_string(scenario.arm.links[0].modes.basis) << " modes) the tip deflects at most " << r.peak_deflection * 1e3
     << " mm during the motion and " << r.residual * 1e3 << " mm in the " << settle << " s after it (residual/peak = "
     << (r.peak_deflection > 0 ? r.residual / r.peak_deflection : 0.0) << ").";
+  if (const auto* optimal = dynamic_cast<const OptimalPlan*>(&plan)) {
+    const OptimalSolveInfo& i = optimal->info();
+    const OptimalObjective obj = optimal->options().objective;
+    const char* unit = obj == OptimalObjective::MinimumTime ? " s" : obj == OptimalObjective::MinimumPeak ? " N m" : " N^2 m^2 s";
+    o << " Solved (" << to_string(obj) << ", " << optimal->node_torques().size() - 1 << " intervals) by " << i.solver
+      << ": " << i.status << " after " << i.iterations
+      << (optimal->options().solver == OptimalSolver::Ipopt ? " iterations" : " evaluations") << " in " << i.seconds
+      << " s; objective " << i.objective << unit << ", the smooth bang-bang warm start's " << i.warm_start_objective
+      << unit << ".";
+  }
   r.summary = o.str();
   return r;
 }

@@ -799,24 +799,27 @@ InputSpec Parser::input(const Value& v, std::size_t joints) const {
 TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& links) const {
   const Map map(*this, v,
                 {"type", "displacement", "duration", "tau_max", "start_fraction", "mid_fraction", "modes", "shaper",
-                 "command", "tolerance"});
+                 "command", "tolerance", "objective", "intervals", "solver", "hessian"});
   TrajectorySpec spec;
-  const Value& type = map.require("type", "polynomial, smooth_bang_bang, input_shaped or frequency_inversion");
+  const Value& type =
+      map.require("type", "polynomial, smooth_bang_bang, input_shaped, frequency_inversion or optimal");
   const std::string name = text(type);
   if (name == "wiener_feedforward")
     fail(type, "trajectory type 'wiener_feedforward' commands the motor angle (seed 002 (38)), but flexsim drives the "
                "joint by torque; it is available from C++ only (flexlink/traj/wiener_feedforward.hpp)");
-  for (const char* later : {"optimal"})
-    if (name == later) fail(type, std::string("trajectory type '") + later + "' is not available in this version of flexlink");
   spec.kind = choice<TrajectoryKind>(type, {{"polynomial", TrajectoryKind::Polynomial},
                                             {"smooth_bang_bang", TrajectoryKind::SmoothBangBang},
                                             {"input_shaped", TrajectoryKind::InputShaped},
-                                            {"frequency_inversion", TrajectoryKind::FrequencyInversion}});
+                                            {"frequency_inversion", TrajectoryKind::FrequencyInversion},
+                                            {"optimal", TrajectoryKind::Optimal}});
   if (links.size() != 1) fail(v, "trajectory planning is for one-link arms in this version of flexlink");
   if (spec.kind == TrajectoryKind::InputShaped)
     map.only({"type", "displacement", "duration", "shaper", "command", "modes", "tolerance"}, "an input_shaped trajectory");
   if (spec.kind == TrajectoryKind::FrequencyInversion)
     map.only({"type", "displacement", "duration"}, "a frequency_inversion trajectory (it inverts the link's full modal model)");
+  if (spec.kind == TrajectoryKind::Optimal)
+    map.only({"type", "displacement", "objective", "tau_max", "duration", "intervals", "solver", "hessian"},
+             "an optimal trajectory (it plans on the link's full model)");
   if (spec.kind == TrajectoryKind::Polynomial || spec.kind == TrajectoryKind::SmoothBangBang)
     map.only({"type", "displacement", "duration", "tau_max", "start_fraction", "mid_fraction", "modes"},
              "a " + name + " trajectory");
@@ -836,6 +839,36 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
     if (tau) spec.tau_max = positive(*tau);
   } else if (spec.kind == TrajectoryKind::InputShaped) {
     spec.duration = positive(map.require("duration", "the duration T of the rigid command in s (the shaper adds its length)"));
+  } else if (spec.kind == TrajectoryKind::Optimal) {
+    spec.objective = choice<OptimalObjective>(map.require("objective", "minimum_time, minimum_peak or minimum_energy"),
+                                              {{"minimum_time", OptimalObjective::MinimumTime},
+                                               {"minimum_peak", OptimalObjective::MinimumPeak},
+                                               {"minimum_energy", OptimalObjective::MinimumEnergy}});
+    if (spec.objective == OptimalObjective::MinimumTime) {
+      if (duration) fail(*duration, "minimum_time finds the duration: give tau_max only");
+      spec.tau_max = positive(map.require("tau_max", "the torque bound |tau| <= tau_max in N m (minimum_time)"));
+    } else {
+      spec.duration = positive(map.require("duration", "the motion time T in s"));
+      if (tau) spec.tau_max = positive(*tau);  // an optional bound |τ| ≤ τ_max
+    }
+    if (const Value* n = map.find("intervals")) {
+      const long k = integer(*n);
+      if (k < 2 || k > 20000) fail(*n, "the number of shooting intervals must be in [2, 20000], got " + std::to_string(k));
+      spec.intervals = static_cast<int>(k);
+    }
+    if (const Value* sv = map.find("solver")) {
+      spec.solver = choice<OptimalSolver>(*sv, {{"ipopt", OptimalSolver::Ipopt},
+                                                {"nlopt_slsqp", OptimalSolver::NloptSlsqp},
+                                                {"nlopt_mma", OptimalSolver::NloptMma}});
+      if (spec.solver == OptimalSolver::NloptMma && spec.objective != OptimalObjective::MinimumEnergy)
+        fail(*sv, "nlopt_mma takes objective minimum_energy only (MMA on the linear programme of minimum_peak and "
+                  "minimum_time takes minutes); use ipopt or nlopt_slsqp");
+    }
+    if (const Value* hv = map.find("hessian")) {
+      spec.hessian = choice<HessianKind>(*hv, {{"exact", HessianKind::Exact}, {"quasi_newton", HessianKind::QuasiNewton}});
+      if (spec.solver != OptimalSolver::Ipopt)
+        fail(*hv, "goes with solver: ipopt (SLSQP and MMA build their own approximations)");
+    }
   } else {
     spec.duration = positive(map.require("duration", "the motion time T of the tip in s"));
   }

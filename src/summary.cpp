@@ -27,6 +27,7 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
     o << (k == TrajectoryKind::SmoothBangBang ? "smooth bang-bang"
           : k == TrajectoryKind::InputShaped  ? "input-shaped"
           : k == TrajectoryKind::FrequencyInversion ? "frequency-inversion (non-causal, tip)"
+          : k == TrajectoryKind::Optimal              ? "optimal"
                                                     : "polynomial")
       << " rest-to-rest plan of " << s.trajectory.displacement.at(0) << " rad (feedforward)";
   } else switch (s.input.kind) {

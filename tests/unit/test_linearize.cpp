@@ -319,6 +319,7 @@ TEST(Linearize, PendulumLimit) {
     for (int k = 0; k < ev.size(); ++k) slowest = std::min(slowest, std::abs(ev(k)));
     if (ei_scale > 1.0) {
       EXPECT_NEAR(slowest / wp, 1.0, 1e-6);
+      figure("pendulum_relative_error_stiff", slowest / wp - 1.0);
       for (int k = 0; k < ev.size(); ++k)
         if (std::abs(ev(k)) < 2.0 * wp) {
           EXPECT_LT(std::abs(ev(k).real()), 1e-6 * wp);  // undamped: ±iω_p (rounding of the stiff A's QR)

@@ -12,6 +12,7 @@
 
 #include "flexlink/model/arm.hpp"
 #include "flexlink/sim/options.hpp"
+#include "flexlink/traj/optimal_kind.hpp"
 #include "flexlink/traj/shaper_kind.hpp"
 
 namespace flexlink {
@@ -53,6 +54,7 @@ enum class TrajectoryKind {
   SmoothBangBang,  ///< five-phase smooth bang-bang with two-stage scaling (seed 003 sect. 4)
   InputShaped,     ///< rigid bang-bang/trapezoid torque convolved with ZV/ZVD/EI shapers (Singer-Seering)
   FrequencyInversion,  ///< non-causal inversion of the tip angle (6.135)-(6.142), starts before the motion
+  Optimal,         ///< minimum time / peak / energy by multiple shooting with Ipopt or NLopt (optimal_planner.hpp)
 };
 
 //! A planned rest-to-rest motion of a one-link arm; its torque is applied as feedforward and a
@@ -68,6 +70,10 @@ struct TrajectorySpec {
   ShaperKind shaper = ShaperKind::ZVD;                    //!< input_shaped
   RigidCommandKind command = RigidCommandKind::BangBang;  //!< input_shaped: the rigid command shaped
   double tolerance = 0.05;                                //!< input_shaped, shaper ei: V_tol
+  OptimalObjective objective = OptimalObjective::MinimumTime;  //!< optimal (tau_max: the bound; duration: T)
+  int intervals = 200;                                         //!< optimal: N shooting intervals
+  OptimalSolver solver = OptimalSolver::Ipopt;                 //!< optimal
+  HessianKind hessian = HessianKind::Exact;                    //!< optimal, solver ipopt
 };
 
 enum class ControllerKind { None, JointPd };

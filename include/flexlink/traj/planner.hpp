@@ -9,6 +9,7 @@
 #include "flexlink/traj/flat_output.hpp"
 #include "flexlink/traj/frequency_inversion.hpp"
 #include "flexlink/traj/input_shaping.hpp"
+#include "flexlink/traj/optimal_planner.hpp"
 
 namespace flexlink {
 
@@ -29,6 +30,11 @@ InputShapedPlan input_shaped_plan(const Scenario& scenario);
 //! y_d = Δθ·S_3(t/T) (degree 7) for the tip angle (6.136); the window starts lead() before the motion
 //! and the tails are cut at e^{−σt} < 1e-12.
 FrequencyInversionPlan frequency_inversion_plan(const Scenario& scenario);
+
+//! The plan of an `optimal` section (optimal_planner.hpp) on the scenario's linear one-link model (OneLinkPlant:
+//! all its modes, its basis, modal damping and viscous friction), warm-started from the smooth bang-bang plan
+//! with the default fractions.
+OptimalPlan optimal_trajectory_plan(const Scenario& scenario);
 
 //! Any trajectory type as a torque plan.
 std::shared_ptr<const TorquePlan> plan_torque(const Scenario& scenario);
