@@ -78,3 +78,37 @@ flexlink_app_test(app.flextraj.deluca_panzer -DCMD=$<TARGET_FILE:flextraj>
 flexlink_app_test(app.flextraj.no_trajectory -DCMD=$<TARGET_FILE:flextraj>
   "-DARGS=${SCENARIOS}/default.yaml|-o|${APP_OUT}/none_traj.csv" -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON
   "-DSTDERR_REGEX=no trajectory section" -DMUST_NOT_EXIST=${APP_OUT}/none_traj.csv)
+
+# flexrecord (issue #6): recordings made on the truth plant; help/version, a short recording with an effect,
+# the header a user reads, and bad input (exit 2, one line naming what is valid, no file).
+foreach(what help version)
+  set(regex "usage:")
+  if(what STREQUAL "version")
+    set(regex "flexrecord \\(flexlink\\) ${PROJECT_VERSION}")
+  endif()
+  flexlink_app_test(app.flexrecord.${what} -DCMD=$<TARGET_FILE:flexrecord> -DARGS=--${what} "-DSTDOUT_REGEX=${regex}")
+endforeach()
+flexlink_app_test(app.flexrecord.deluca_panzer -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${SCENARIOS}/deluca_panzer_2008.yaml|--duration|0.3|--effect|coulomb_friction:torque=0.02|--seed|3|-o|${APP_OUT}/dp_rec.csv"
+  -DMUST_EXIST=${APP_OUT}/dp_rec.csv
+  "-DSTDERR_REGEX=^Recorded 'deluca_panzer_2008' on the truth plant: 24 Hermite elements.*4\\.05[0-9]*, 12\\.3[0-9]*, 22\\.8[0-9]* Hz.*coulomb_friction \\(torque 0\\.02 N m, velocity 0\\.01 rad/s\\).*seed 3.*301 rows at 1000 Hz \\(t, tau1, hub_angle, strain_base, tip_acc\\)")
+flexlink_app_test(app.flexrecord.header -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${SCENARIOS}/default.yaml|--duration|0.02|--quiet|-o|-"
+  "-DSTDOUT_REGEX=^t,tau1,hub_angle,strain_base,tip_acc\n0,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+\n")
+flexlink_app_test(app.flexrecord.unknown_effect -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${SCENARIOS}/default.yaml|--effect|friction:torque=1|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
+  -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=unknown effect 'friction' \\(valid: coulomb_friction, viscous_friction, stiction"
+  -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+flexlink_app_test(app.flexrecord.unknown_parameter -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${SCENARIOS}/default.yaml|--effect|coulomb_friction:force=1|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
+  -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=unknown parameter 'force' \\(valid: torque, velocity\\)"
+  -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+flexlink_app_test(app.flexrecord.unknown_sensor -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${SCENARIOS}/default.yaml|--effect|sensor_gain:sensor=nope,gain=1.1|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
+  -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=no sensor 'nope' in the scenario \\(sensors: hub_angle, strain_base, tip_acc\\)"
+  -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+flexlink_app_test(app.flexrecord.two_links -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${SCENARIOS}/two_link_flexible_forearm.yaml|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
+  -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=one link only" -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+flexlink_app_test(app.flexrecord.bad_option -DCMD=$<TARGET_FILE:flexrecord> "-DARGS=${SCENARIOS}/default.yaml|--seed|-4"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--seed: '-4' should be a non-negative integer")
