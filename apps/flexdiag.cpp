@@ -17,7 +17,7 @@ static const char* kUsage =
     "(time windows, spectra), fits every physics extension of the vocabulary (coulomb_friction,\n"
     "viscous_friction, structural_damping, payload_mass, gravity, actuator_lag, time_delay,\n"
     "unmodelled_mode, joint_compliance, centrifugal_stiffening, stiffness_error, sensor_gain, sensor_bias,\n"
-    "backlash, dead_zone, stiction) and keeps those that lower the held-out NRMSE by at least 10 % and\n"
+    "backlash, dead_zone, stiction) and keeps those that lower the held-out NRMSE by at least 20 % and\n"
     "pass the information criterion (delta BIC < -10); otherwise the verdict is \"nothing missing\".\n"
     "Writes DIR/report.json, DIR/report.html (self-contained) and DIR/fitted.yaml (the scenario with the\n"
     "found physics; `flexsim DIR/fitted.yaml` reproduces the fitted curves). One progress line per\n"

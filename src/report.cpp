@@ -250,7 +250,7 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
   for (const SpectralFinding& s : d.spectral)
     o << "<tr><td>" << escape_html(s.channel) << "</td><td>" << num(s.measured_hz, 4) << "</td><td>"
       << (s.model_hz > 0 ? num(s.model_hz, 4) : "—") << "</td><td>" << escape_html(s.what) << "</td></tr>\n";
-  o << "</table>\n<h2>Candidates</h2>\n<p>Kept when the held-out NRMSE falls by at least 10 % and ΔBIC &lt; −10.</p>\n"
+  o << "</table>\n<h2>Candidates</h2>\n<p>Kept when the held-out NRMSE falls by at least 20 % and ΔBIC &lt; −10.</p>\n"
        "<table><tr><th>effect</th><th>parameters</th><th>screening</th><th>NRMSE train</th><th>NRMSE held out</th><th>ΔBIC</th><th>kept</th></tr>\n";
   for (const CandidateFit& c : d.candidates) {
     o << "<tr" << (c.significant ? " class='sig'" : "") << "><td>" << escape_html(c.name()) << "</td><td>";

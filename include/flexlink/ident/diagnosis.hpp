@@ -10,7 +10,7 @@
 /// fit minimises Σ_c SSE_c / Var_c over the training samples (each channel normalised by the variance of
 /// its measurement). NRMSE_c = √(SSE_c / Σ(y_c − ȳ_c)²); the scores below are the mean over channels.
 ///
-/// Significance rule: an effect is kept when its held-out NRMSE is at least `min_heldout_gain` (10 %)
+/// Significance rule: an effect is kept when its held-out NRMSE is at least `min_heldout_gain` (20 %)
 /// below the nominal's AND its training fit passes the information criterion ΔBIC = N ln(RSS₁/RSS₀) +
 /// k ln N < −`bic_threshold` (N training samples over all channels, k its parameters). A pair is kept
 /// over the best single effect by the same rule applied against that single effect. No effect kept:
@@ -39,7 +39,7 @@ struct DiagnosisOptions {
   ReplayMode replay = ReplayMode::Auto;
   int threads = 2;                  //!< candidates fitted in parallel
   int blocks = 10;                  //!< time blocks for held-out validation
-  double min_heldout_gain = 0.10;   //!< relative held-out NRMSE reduction an effect must reach
+  double min_heldout_gain = 0.20;   //!< relative held-out NRMSE reduction an effect must reach
   double bic_threshold = 10.0;      //!< ΔBIC must be below −bic_threshold
   int max_evaluations = 30;         //!< replays per fit start
   double min_screening = 0.02;      //!< candidates whose first-order sensitivity explains less of the residual are not fitted
