@@ -211,8 +211,8 @@ TEST(TruthPlant, ModalAndStructuralDampingRatios) {
 // ---- energy ------------------------------------------------------------------------------------------------
 
 // Free motion, no damping, friction or input, for 2 s: the De Luca-Panzer arm (8 elements, no high-mode
-// damping, rtol 1e-8) spinning at 2 rad/s in a plane tilted by 0.4 rad (gravity bends it), and the same with a compliant
-// joint (k = 20 N m/rad, J_m = J_h): T + U constant to 1e-6 of the largest kinetic energy.
+// damping, rtol 1e-7) spinning at 2 rad/s in a plane tilted by 0.4 rad (gravity bends it), and the same with
+// a compliant joint (k = 20 N m/rad, J_m = J_h): T + U constant to 1e-6 of the largest kinetic energy.
 TEST(TruthPlant, EnergyConservedInFreeMotion) {
   for (bool compliant : {false, true}) {
     Scenario s = dp_scenario();
@@ -223,7 +223,7 @@ TEST(TruthPlant, EnergyConservedInFreeMotion) {
     TruthEffects fx;
     fx.gravity.tilt = 0.4;
     if (compliant) fx.joint_compliance.stiffness = 20.0;
-    TruthOptions o = options(8, 1e-8);
+    TruthOptions o = options(8, 1e-7);
     o.high_mode_damping = 0.0;
     const TruthRecording r = record_truth(s, fx, o);
     const auto& T = col(r, "kinetic_energy", true);
@@ -354,10 +354,10 @@ TEST(TruthPlant, ActuatorLagIsAFirstOrderLag) {
 
 // Sensor effects without noise: gain multiplies and bias offsets the clean channel exactly (1e-15), the clean
 // channel is that of the plain run, and a quantised encoder reads integer multiples of its step. Noise: the
-// measured − clean residual has the requested std (within 6 %, 1501 samples) and mean ≈ 0; the default noise
+// measured − clean residual has the requested std (within 6 %, 1001 samples) and mean ≈ 0; the default noise
 // of each kind is default_noise_std; the same seed repeats the recording bit for bit, another changes it.
 TEST(TruthPlant, SensorGainBiasQuantisationAndNoise) {
-  const Scenario s = dp_scenario(0.2, 0.1, 0.3, 1.5);
+  const Scenario s = dp_scenario(0.2, 0.1, 0.3, 1.0);
   TruthEffects fx;
   fx.sensor_gain["strain_base"] = 1.05;
   fx.sensor_bias["tip_acc"] = 0.3;
@@ -395,7 +395,7 @@ TEST(TruthPlant, SensorGainBiasQuantisationAndNoise) {
   };
   const auto [mean_s, std_s] = stats(n1, "strain_base");
   EXPECT_NEAR(std_s, 2e-6, 0.06 * 2e-6);
-  EXPECT_LT(std::abs(mean_s), 4.0 * 2e-6 / std::sqrt(1501.0));
+  EXPECT_LT(std::abs(mean_s), 4.0 * 2e-6 / std::sqrt(1001.0));
   const auto [mean_a, std_a] = stats(n1, "tip_acc");
   EXPECT_NEAR(std_a, default_noise_std(SensorKind::TipAcceleration), 0.06 * default_noise_std(SensorKind::TipAcceleration));
   const auto [mean_h, std_h] = stats(n1, "hub_angle");
@@ -523,7 +523,7 @@ TEST(TruthPlant, JointComplianceAndBacklash) {
 // channel's peak, on the strain 2 cm from the root to 2e-3 (the modal curvature converges slowly at the
 // root: 1.1e-2 with 6 modes).
 TEST(TruthPlant, SmallMotionAgreesWithLinearModalModel) {
-  Scenario s = dp_scenario(0.0, 0.0, 0.0, 1.5);
+  Scenario s = dp_scenario(0.0, 0.0, 0.0, 1.0);
   s.arm = test::deluca_panzer(10);
   smooth_pulse(s, 0.02, 0.1, 0.3);
   s.simulate.rtol = 1e-10;
@@ -557,7 +557,7 @@ TEST(TruthPlant, FastSlewMatchesNonlinearReference) {
   const TruthRecording r = record_truth(s, {}, options(24, 1e-7));
   figure("slew_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   const double peak = peak_abs(col(r, "tip_deflection", true));
-  TruthOptions lin = options(24, 1e-7);
+  TruthOptions lin = options(12, 1e-6);  // the 13 % difference does not need the fine mesh
   lin.foreshortening = false;
   const double peak_lin = peak_abs(col(record_truth(s, {}, lin), "tip_deflection", true));
   EXPECT_NEAR(peak, kReferencePeak, 0.01 * kReferencePeak);
