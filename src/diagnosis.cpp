@@ -532,6 +532,11 @@ Scenario replay_scenario(const Scenario& model, const Recording& rec, ReplayMode
     if (s.controller.kind == ControllerKind::None)
       throw InputError("replay closed_loop: the scenario has no controller to close the loop with");
     s.input = InputSpec{};
+    // an added mode (unmodelled_mode) starts at rest: the initial deflections follow the mode count
+    std::size_t modes = 0;
+    for (const LinkSpec& l : s.arm.links) modes += static_cast<std::size_t>(l.modes.count);
+    if (!s.initial.delta.empty()) s.initial.delta.resize(modes, 0.0);
+    if (!s.initial.delta_dot.empty()) s.initial.delta_dot.resize(modes, 0.0);
     return s;
   }
   s.controller = ControllerSpec{};
