@@ -112,3 +112,17 @@ flexlink_app_test(app.flexrecord.two_links -DCMD=$<TARGET_FILE:flexrecord>
   -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=one link only" -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
 flexlink_app_test(app.flexrecord.bad_option -DCMD=$<TARGET_FILE:flexrecord> "-DARGS=${SCENARIOS}/default.yaml|--seed|-4"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--seed: '-4' should be a non-negative integer")
+
+# flexdiag (issue #6): help/version and bad input (exit 2, one line, no report directory).
+flexlink_app_test(app.flexdiag.help -DCMD=$<TARGET_FILE:flexdiag> -DARGS=--help "-DSTDOUT_REGEX=usage: flexdiag --scenario")
+flexlink_app_test(app.flexdiag.version -DCMD=$<TARGET_FILE:flexdiag> -DARGS=--version
+  "-DSTDOUT_REGEX=flexdiag \\(flexlink\\) ${PROJECT_VERSION}")
+flexlink_app_test(app.flexdiag.unknown_option -DCMD=$<TARGET_FILE:flexdiag>
+  "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv|--out|${APP_OUT}/diag_bad|--replay|sideways"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--replay: 'sideways' is not one of auto, open_loop" -DMUST_NOT_EXIST=${APP_OUT}/diag_bad)
+flexlink_app_test(app.flexdiag.missing_out -DCMD=$<TARGET_FILE:flexdiag>
+  "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--scenario, --recording and --out are all required")
+flexlink_app_test(app.flexdiag.recording_missing_column -DCMD=$<TARGET_FILE:flexdiag>
+  "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_input.csv|--out|${APP_OUT}/diag_bad2"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=hub_angle" -DMUST_NOT_EXIST=${APP_OUT}/diag_bad2)
