@@ -47,8 +47,9 @@ TEST_P(Proof, NamesAndFitsTheConcealedEffect) {
       if (top.effects[e].name() != t.effect) continue;
       found = true;
       for (std::size_t k = 0; k < top.effects[e].params.size(); ++k)
-        if (top.effects[e].params[k].name == t.parameter)
+        if (top.effects[e].params[k].name == t.parameter) {
           EXPECT_NEAR(top.values[e][k], t.value, 0.25 * std::abs(t.value)) << c.recording << " " << t.effect << "." << t.parameter;
+        }
     }
     EXPECT_TRUE(found) << c.recording << ": expected " << t.effect << ", got " << d.verdict;
   }
