@@ -3,7 +3,6 @@
 #include <nlopt.h>
 
 #include <Eigen/Dense>
-#include <unsupported/Eigen/FFT>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -16,6 +15,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/sim/simulate.hpp"
 #include "format.hpp"
+#include "hann_spectrum.hpp"
 #include "linear_replay.hpp"
 
 namespace flexlink {
@@ -438,17 +438,9 @@ std::vector<ResidualWindow> locate_windows(const Problem& P, const Channels& sim
 // 20 % of the largest, with their half-power bandwidths.
 struct Peak { double hz, width, height; };
 std::vector<Peak> peaks(const std::vector<double>& y_in, double dt) {
-  std::vector<double> y;
-  const double m = mean_of(y_in);
-  for (double v : y_in) y.push_back(std::isfinite(v) ? v - m : 0.0);
-  const std::size_t N = y.size();
-  for (std::size_t k = 0; k < N; ++k) y[k] *= 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(k) / static_cast<double>(N - 1));
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> Y;
-  fft.fwd(Y, y);
+  const std::size_t N = y_in.size();
+  const std::vector<double> a = detail::hann_fft_magnitude(y_in, mean_of(y_in));
   const double df = 1.0 / (static_cast<double>(N) * dt);
-  std::vector<double> a(N / 2);
-  for (std::size_t k = 0; k < N / 2; ++k) a[k] = std::abs(Y[k]);
   double top = 0.0;
   const std::size_t k0 = static_cast<std::size_t>(std::ceil(0.5 / df)) + 1;
   for (std::size_t k = k0; k < a.size(); ++k) top = std::max(top, a[k]);

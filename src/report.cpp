@@ -2,7 +2,6 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <unsupported/Eigen/FFT>
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -13,6 +12,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/version.hpp"
+#include "hann_spectrum.hpp"
 
 namespace fs = std::filesystem;
 
@@ -156,16 +156,11 @@ std::string svg_plot(const std::string& title, const std::string& xlabel, const 
 
 // Amplitude spectrum (Hann window) of a residual, up to `fmax`.
 void spectrum(const std::vector<double>& r_in, double dt, double fmax, std::vector<double>& f, std::vector<double>& a) {
-  std::vector<double> r;
-  for (double v : r_in) r.push_back(std::isfinite(v) ? v : 0.0);
-  const std::size_t N = r.size();
-  for (std::size_t k = 0; k < N; ++k) r[k] *= 0.5 - 0.5 * std::cos(2.0 * M_PI * static_cast<double>(k) / static_cast<double>(N - 1));
-  Eigen::FFT<double> fft;
-  std::vector<std::complex<double>> Y;
-  fft.fwd(Y, r);
+  const std::size_t N = r_in.size();
+  const std::vector<double> Y = detail::hann_fft_magnitude(r_in);
   f.clear(), a.clear();
   const double df = 1.0 / (static_cast<double>(N) * dt);
-  for (std::size_t k = 1; k < N / 2 && k * df <= fmax; ++k) f.push_back(k * df), a.push_back(2.0 * std::abs(Y[k]) / static_cast<double>(N));
+  for (std::size_t k = 1; k < N / 2 && k * df <= fmax; ++k) f.push_back(k * df), a.push_back(2.0 * Y[k] / static_cast<double>(N));
 }
 
 
