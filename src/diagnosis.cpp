@@ -310,7 +310,7 @@ struct Screening {
   std::vector<double> x_start;  // the Gauss-Newton step from the guess, in search coordinates
 };
 
-Screening screen(Problem& P, const Effect& e, const Eigen::VectorXd& r0, const Channels& nominal_sim) {
+Screening screen(Problem& P, const Effect& e, const Eigen::VectorXd& r0) {
   Screening out;
   const std::size_t np = e.params.size();
   Fitter f(P, {e});
@@ -337,7 +337,6 @@ Screening screen(Problem& P, const Effect& e, const Eigen::VectorXd& r0, const C
     h = xp[i] - x[i];
     S.col(static_cast<Eigen::Index>(i)) = (rb - P.train_residual(f.run(xp))) / h;  // ∂(model)/∂z
   }
-  (void)nominal_sim;
   const Eigen::VectorXd dz = S.colPivHouseholderQr().solve(rb);
   out.explained = std::clamp(1.0 - (rb - S * dz).squaredNorm() / std::max(r0.squaredNorm(), 1e-300), -1.0, 1.0);
   out.x_start.resize(np);
@@ -739,7 +738,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   auto worker = [&]() {
     for (std::size_t i = next++; i < candidates.size(); i = next++) {
       try {
-        const Screening sc = screen(P, candidates[i], r0, nominal_sim);
+        const Screening sc = screen(P, candidates[i], r0);
         // cheap candidates (exact discretisation) are always fitted: a sensitivity at the null can vanish
         // (a gear spring at its rigid bound) while the effect is large
         Scenario probe = nominal;
@@ -783,11 +782,10 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   }
   if (failure) std::rethrow_exception(failure);
 
-  auto passes = [&](const CandidateFit& c, double held_ref, double J_ref_bic) {
-    (void)J_ref_bic;
+  auto passes = [&](const CandidateFit& c, double held_ref) {
     return c.heldout_after <= (1.0 - opt.min_heldout_gain) * held_ref && c.delta_bic < -opt.bic_threshold;
   };
-  for (CandidateFit& c : fits) c.significant = passes(c, held0, J0);
+  for (CandidateFit& c : fits) c.significant = passes(c, held0);
   std::sort(fits.begin(), fits.end(), [](const CandidateFit& a, const CandidateFit& b) {
     if (a.significant != b.significant) return a.significant;
     return a.heldout_after < b.heldout_after;
@@ -841,8 +839,6 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       }
       CandidateFit pair = fit({best.effects[0], fits[i].effects[0]}, start, 0.0);
       // Against the single effect: held-out gain and ΔBIC relative to it.
-      const double J_single = std::pow(best.nrmse_after, 2);  // not used directly: recompute from ΔBIC below
-      (void)J_single;
       const double dbic = pair.delta_bic - best.delta_bic;
       pair.significant = pair.heldout_after <= (1.0 - opt.min_heldout_gain) * best.heldout_after && dbic < -opt.bic_threshold;
       if (opt.progress) {
