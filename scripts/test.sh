@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # The whole test suite: set up, build, run every ctest; then rebuild with AddressSanitizer and
-# UndefinedBehaviorSanitizer and run the unit tests (label `unit`) again under them.
+# UndefinedBehaviorSanitizer and run the unit tests (label `unit`) again under them (only their
+# executables are built there: no apps, diagnosis proofs or benchmarks).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
 
 SAN_DIR="${FLEXLINK_SAN_BUILD_DIR:-$FLEXLINK_ROOT/build-sanitize}"
 if [ ! -f "$SAN_DIR/build.ninja" ]; then
-  cmake -S "$FLEXLINK_ROOT" -B "$SAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFLEXLINK_SANITIZE=ON >/dev/null
+  cmake -S "$FLEXLINK_ROOT" -B "$SAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFLEXLINK_SANITIZE=ON \
+        -DFLEXLINK_BUILD_APPS=OFF >/dev/null
 fi
-cmake --build "$SAN_DIR" -j "$JOBS"
+cmake --build "$SAN_DIR" -j "$JOBS" --target unit_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir "$SAN_DIR" --output-on-failure -j "$JOBS" -L unit

@@ -11,7 +11,11 @@ function(flexlink_add_gtest name)
     FLEXLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FLEXLINK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  add_dependencies(unit_tests ${name})
 endfunction()
+
+# `cmake --build B --target unit_tests` builds only what `ctest -L unit` runs (the sanitizer pass).
+add_custom_target(unit_tests)
 
 file(GLOB unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 foreach(src ${unit_test_sources})
@@ -19,7 +23,7 @@ foreach(src ${unit_test_sources})
   flexlink_add_gtest(${stem} ${src})
 endforeach()
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps.cmake)
+if(FLEXLINK_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/apps.cmake)
 endif()
 
