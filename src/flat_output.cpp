@@ -1,6 +1,7 @@
 #include "flexlink/traj/flat_output.hpp"
 
 #include <cmath>
+#include <complex>
 #include <sstream>
 
 #include "flexlink/error.hpp"
@@ -8,14 +9,25 @@
 namespace flexlink {
 namespace {
 
-// e_i of the values x (elementary symmetric polynomials), i = 0…|x|.
-std::vector<double> elementary_symmetric(const std::vector<double>& x) {
-  std::vector<double> e{1.0};
-  for (double v : x) {
-    e.push_back(0.0);
-    for (std::size_t i = e.size() - 1; i >= 1; --i) e[i] += v * e[i - 1];
+// Coefficients (ascending powers of s) of Π_j (1 + 2ζ_j s/ω_j + s²/ω_j²) over j ≠ skip.
+std::vector<double> damped_product(const FlatOutputModel& m, int skip = -1) {
+  std::vector<double> p{1.0};
+  for (int j = 0; j < static_cast<int>(m.omega.size()); ++j) {
+    if (j == skip) continue;
+    const double w = m.omega[j], z = m.zeta.empty() ? 0.0 : m.zeta[j];
+    const double f[3] = {1.0, 2.0 * z / w, 1.0 / (w * w)};
+    std::vector<double> next(p.size() + 2, 0.0);
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int k = 0; k < 3; ++k) next[i + k] += p[i] * f[k];
+    p = std::move(next);
   }
-  return e;
+  return p;
+}
+
+std::complex<double> polyval(const std::vector<double>& p, std::complex<double> s) {
+  std::complex<double> v = 0.0;
+  for (std::size_t k = p.size(); k-- > 0;) v = v * s + p[k];
+  return v;
 }
 
 void check_model(const FlatOutputModel& m) {
@@ -29,6 +41,17 @@ void check_model(const FlatOutputModel& m) {
       if (std::abs(m.omega[i] - m.omega[j]) <= 1e-12 * m.omega[i])
         throw InputError("flat output: ω_i must be distinct (8)");
   }
+  if (!m.zeta.empty() && m.zeta.size() != m.omega.size())
+    throw InputError("flat output: " + std::to_string(m.zeta.size()) + " damping ratios for " +
+                     std::to_string(m.omega.size()) + " modes");
+  for (std::size_t i = 0; i < m.zeta.size(); ++i)
+    if (!(m.zeta[i] >= 0.0 && m.zeta[i] < 1.0))
+      throw InputError("flat output: damping ratio ζ_" + std::to_string(i + 1) + " must be in [0, 1)");
+  if (!(m.viscous >= 0.0) || !std::isfinite(m.viscous)) throw InputError("flat output: viscous friction b must be ≥ 0");
+}
+
+void require_undamped(const FlatOutputModel& m, const char* what) {
+  if (m.damped()) throw Error(std::string(what) + " is the undamped form; use flat_output_definition() for ζ ≠ 0");
 }
 
 Bernstein scaled(const Bernstein& b, double k) {
@@ -39,7 +62,13 @@ Bernstein scaled(const Bernstein& b, double k) {
 
 }  // namespace
 
-FlatOutputModel flat_output_model(const BeamModes& modes) {
+bool FlatOutputModel::damped() const {
+  for (double z : zeta)
+    if (z != 0.0) return true;
+  return false;
+}
+
+FlatOutputModel flat_output_model(const BeamModes& modes, std::vector<double> zeta, double viscous) {
   const BeamParameters& p = modes.parameters();
   if (p.base != BeamBase::Hub || p.tip != BeamTip::Loaded)
     throw InputError("flat output: needs unconstrained modes (hub inertia, loaded tip), seed 003 (5)-(6)");
@@ -51,11 +80,15 @@ FlatOutputModel flat_output_model(const BeamModes& modes) {
     m.omega.push_back(modes.omega(i));
     m.hub_slope.push_back(modes.hub_slope(i));
   }
+  m.zeta = std::move(zeta);
+  m.viscous = viscous;
+  check_model(m);
   return m;
 }
 
 std::vector<double> flat_output_coefficients(const FlatOutputModel& m) {
   check_model(m);
+  require_undamped(m, "flat_output_coefficients (8)");
   const std::size_t n = m.omega.size();
   std::vector<double> c(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -71,6 +104,7 @@ std::vector<double> flat_output_coefficients(const FlatOutputModel& m) {
 }
 
 Eigen::MatrixXd flat_output_map(const FlatOutputModel& m) {
+  require_undamped(m, "flat_output_map (10)");
   const std::vector<double> c = flat_output_coefficients(m);
   const int n = static_cast<int>(c.size());
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(n + 1, n + 1);
@@ -80,21 +114,36 @@ Eigen::MatrixXd flat_output_map(const FlatOutputModel& m) {
   return Q;
 }
 
+FlatOutputDefinition flat_output_definition(const FlatOutputModel& m) {
+  check_model(m);
+  const int n = static_cast<int>(m.omega.size());
+  const std::vector<double> P = damped_product(m);
+  FlatOutputDefinition def;
+  def.a = -P[1];
+  // R(s) = (1 − (1 + a s) P(s)) / s²: the constant and linear terms cancel by the choice of a
+  std::vector<double> R(P.size() - 1, 0.0);
+  for (std::size_t k = 2; k <= P.size(); ++k) {
+    const double Nk = -(k < P.size() ? P[k] : 0.0) - def.a * P[k - 1];
+    R[k - 2] = Nk;
+  }
+  for (int i = 0; i < n; ++i) {
+    const double w = m.omega[i], z = m.zeta.empty() ? 0.0 : m.zeta[i];
+    const std::complex<double> si(-z * w, w * std::sqrt(1.0 - z * z));
+    const std::complex<double> v =
+        polyval(R, si) * (w * w) / (m.J * m.hub_slope[i] * polyval(damped_product(m, i), si));
+    def.d.push_back(v.imag() / si.imag());
+    def.c.push_back(v.real() - def.d.back() * si.real());
+  }
+  return def;
+}
+
 FlatOutputPlan::FlatOutputPlan(const FlatOutputModel& model, std::vector<Piece> pieces, double y_start)
     : model_(model), pieces_(std::move(pieces)) {
   check_model(model_);
   if (pieces_.empty()) throw Error("flat-output plan without pieces");
-  c_ = flat_output_coefficients(model_);
   const int n = static_cast<int>(model_.omega.size());
-  std::vector<double> inv_w2;
-  for (double w : model_.omega) inv_w2.push_back(1.0 / (w * w));
-  e_all_ = elementary_symmetric(inv_w2);
-  for (int k = 0; k < n; ++k) {
-    std::vector<double> others;
-    for (int j = 0; j < n; ++j)
-      if (j != k) others.push_back(inv_w2[j]);
-    e_but_.push_back(elementary_symmetric(others));
-  }
+  P_ = damped_product(model_);
+  for (int k = 0; k < n; ++k) P_but_.push_back(damped_product(model_, k));
   double y = y_start, yd = 0.0;
   for (const Piece& p : pieces_) {
     std::vector<Bernstein> d{p.acc};
@@ -129,41 +178,44 @@ double FlatOutputPlan::y(double t, int k) const {
   return std::pow(h, -(k - 2)) * dacc_[p][k - 2](s);
 }
 
-double FlatOutputPlan::even_derivatives(double t, const std::vector<double>& w, bool rate) const {
+double FlatOutputPlan::derivatives(double t, const std::vector<double>& w, int order) const {
   double s;
   const int p = locate(t, s);
-  const double inv_h = 1.0 / pieces_[p].h;
-  double sum = 0.0, scale = rate ? inv_h : 1.0;
-  for (std::size_t i = 0; i < w.size(); ++i) {
-    sum += w[i] * scale * dacc_[p][2 * i + (rate ? 1 : 0)](s);
-    scale *= inv_h * inv_h;
+  const double h = pieces_[p].h, inv_h = 1.0 / h;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    if (w[k] == 0.0) continue;  // the odd terms of an undamped model
+    const int r = static_cast<int>(k) + order;
+    if (r == 0) sum += w[k] * (y0_[p] + h * yd0_[p] * s + h * h * pos_[p](s));
+    else if (r == 1) sum += w[k] * (yd0_[p] + h * vel_[p](s));
+    else sum += w[k] * std::pow(inv_h, r - 2) * dacc_[p][r - 2](s);
   }
   return sum;
 }
 
-double FlatOutputPlan::torque(double t) const { return model_.J * even_derivatives(t, e_all_, false); }
+double FlatOutputPlan::torque(double t) const {
+  const double tau = model_.J * derivatives(t, P_, 2);
+  return model_.viscous == 0.0 ? tau : tau + model_.viscous * hub_rate(t);
+}
 
 double FlatOutputPlan::delta(double t, int i, bool rate) const {
   const double w2 = model_.omega[i] * model_.omega[i];
-  return model_.hub_slope[i] * model_.J / w2 * even_derivatives(t, e_but_[i], rate);
+  return model_.hub_slope[i] * model_.J / w2 * derivatives(t, P_but_[i], rate ? 3 : 2);
 }
 
-double FlatOutputPlan::theta(double t, bool rate) const {
-  double th = y(t, rate ? 1 : 0);
-  for (std::size_t i = 0; i < c_.size(); ++i) th -= c_[i] * delta(t, static_cast<int>(i), rate);
-  return th;
-}
+double FlatOutputPlan::theta(double t, bool rate) const { return derivatives(t, P_, rate ? 1 : 0); }
 
 double FlatOutputPlan::hub_angle(double t) const {
   double th = theta(t);
-  for (std::size_t i = 0; i < c_.size(); ++i) th += model_.hub_slope[i] * delta(t, static_cast<int>(i));
+  for (std::size_t i = 0; i < model_.omega.size(); ++i) th += model_.hub_slope[i] * delta(t, static_cast<int>(i));
   return th;
 }
 
 double FlatOutputPlan::hub_rate(double t) const {
   if (t > duration()) return 0.0;
   double rate = theta(t, true);
-  for (std::size_t i = 0; i < c_.size(); ++i) rate += model_.hub_slope[i] * delta(t, static_cast<int>(i), true);
+  for (std::size_t i = 0; i < model_.omega.size(); ++i)
+    rate += model_.hub_slope[i] * delta(t, static_cast<int>(i), true);
   return rate;
 }
 
@@ -237,10 +289,25 @@ FlatOutputPlan smooth_bang_bang_for_torque(const FlatOutputModel& m, double disp
   check_fractions(f);
   if (!std::isfinite(displacement) || displacement == 0.0) throw InputError("trajectory.displacement: must be non-zero");
   if (!(tau_max > 0.0) || !std::isfinite(tau_max)) throw InputError("trajectory.tau_max: must be > 0");
-  // Stage 1 with T = 1, stage 2 with T = √(Δθ/Δθ*) (the torque is stretched horizontally).
+  // Stage 1 with T = 1, stage 2 with T = √(Δθ/Δθ*) (the torque is stretched horizontally): exact when the
+  // torque of phases B and D is J a, i.e. without friction (modal damping does not change it).
   const double a = std::copysign(tau_max, displacement) / m.J;
   const double reached = five_phases(m, a, 1.0, f).y(1.0);
-  return five_phases(m, a, std::sqrt(displacement / reached), f);
+  const double T0 = std::sqrt(displacement / reached);
+  if (m.viscous == 0.0) return five_phases(m, a, T0, f);
+  // b θ̇_h adds to the level: the shortest T whose peak |τ| is τ_max, by bisection from the frictionless T0.
+  auto excess = [&](double T) { return smooth_bang_bang_for_duration(m, displacement, T, f).peak_torque() - tau_max; };
+  double lo = T0, hi = T0;
+  for (int k = 0; excess(hi) > 0.0; ++k) {
+    if (k == 60) throw InputError("trajectory.tau_max: not reachable against the viscous friction");
+    lo = hi;
+    hi *= 1.5;
+  }
+  while (hi - lo > 1e-13 * hi) {
+    const double mid = 0.5 * (lo + hi);
+    (excess(mid) > 0.0 ? lo : hi) = mid;
+  }
+  return smooth_bang_bang_for_duration(m, displacement, hi, f);
 }
 
 double bang_bang_level(const FlatOutputPlan& plan) {

@@ -26,7 +26,11 @@ FlatOutputModel planning_model(const Scenario& s) {
   p.tip_inertia = s.arm.payload.inertia;
   p.base = BeamBase::Hub;
   if (!(p.hub_inertia > 0.0)) throw InputError("trajectory: the planner's unconstrained modes need a hub inertia > 0");
-  return flat_output_model(BeamModes(p, n));
+  // the damped extension: the link's ζ of its first n modes (taken on the planner's unconstrained modes) and b
+  std::vector<double> zeta;
+  if (!l.modes.damping_ratio.empty()) zeta.assign(l.modes.damping_ratio.begin(), l.modes.damping_ratio.begin() + n);
+  const double b = s.arm.joints.empty() ? 0.0 : s.arm.joints[0].friction.viscous;
+  return flat_output_model(BeamModes(p, n), std::move(zeta), b);
 }
 
 FlatOutputPlan plan_trajectory(const Scenario& s) {
@@ -225,7 +229,13 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
   const std::string kind = kind_name(scenario.trajectory.kind);
   o << "Planned " << (std::string("aeio").find(kind[0]) != std::string::npos ? "an " : "a ") << kind
     << " rest-to-rest motion of " << disp << " rad for '" << scenario.name << "'";
-  if (flat) o << " on " << flat->model().omega.size() << " modes";
+  if (flat) {
+    const FlatOutputModel& m = flat->model();
+    o << " on " << m.omega.size() << " modes";
+    if (m.damped() || m.viscous > 0.0)
+      o << " (planned with " << (m.damped() ? "their damping ratios" : "") << (m.damped() && m.viscous > 0.0 ? " and " : "")
+        << (m.viscous > 0.0 ? "the joint's viscous friction" : "") << ")";
+  }
   o << ": duration " << r.duration << " s, peak torque " << r.peak_torque << " N m";
   if (bang_bang) o << " (bang-bang level " << r.level << " N m)";
   o << "; the rigid-body bound (13) for that torque is T_min = " << r.rigid_minimum << " s (T/T_min = "

@@ -197,3 +197,137 @@ TEST(SmoothBangBang, BadInput) {
   EXPECT_NE(message([&] { smooth_bang_bang_for_duration(m, 1.0, 2.0, {0.3, 0.4}); }).find("fractions"), std::string::npos);
   EXPECT_NE(message([&] { polynomial_plan(m, 1.0, 0.0); }).find("duration"), std::string::npos);
 }
+
+// ---- the damped extension: modal damping ζ_i and viscous joint friction b ---------------------------------
+
+namespace {
+FlatOutputModel damped_deluca_panzer(int modes, double b) {
+  FlatOutputModel m = deluca_panzer(modes);
+  m.zeta = {0.02, 0.03, 0.05, 0.01, 0.02, 0.02, 0.03, 0.04};
+  m.zeta.resize(static_cast<std::size_t>(modes));
+  m.viscous = b;
+  return m;
+}
+
+// The damped model J θ̈ = u, δ̈ + 2ζωδ̇ + ω²δ = φ'(0) u, u = τ − b θ̇_h, integrated from rest under the plan's
+// torque by classical RK4 (a test reference), n steps per piece so that no step straddles a breakpoint.
+// Returns the state (θ, δ_1…, θ̇, δ̇_1…) at the plan's end.
+Eigen::VectorXd rk4_damped(const FlatOutputModel& m, const FlatOutputPlan& plan, int steps_per_piece) {
+  const int n = static_cast<int>(m.omega.size());
+  auto f = [&](double t, const Eigen::VectorXd& x) {
+    Eigen::VectorXd dx(2 * (n + 1));
+    dx.head(n + 1) = x.tail(n + 1);
+    double hub_rate = x(n + 1);
+    for (int i = 0; i < n; ++i) hub_rate += m.hub_slope[i] * x(n + 2 + i);
+    const double u = plan.torque(t) - m.viscous * hub_rate;
+    dx(n + 1) = u / m.J;
+    for (int i = 0; i < n; ++i)
+      dx(n + 2 + i) = m.hub_slope[i] * u - 2.0 * m.zeta[i] * m.omega[i] * x(n + 2 + i) - m.omega[i] * m.omega[i] * x(1 + i);
+    return dx;
+  };
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * (n + 1));
+  for (const auto& piece : plan.pieces()) {
+    const double h = piece.h / steps_per_piece;
+    for (int k = 0; k < steps_per_piece; ++k) {
+      const double t = piece.t0 + k * h;
+      const Eigen::VectorXd k1 = f(t, x), k2 = f(t + h / 2, x + h / 2 * k1), k3 = f(t + h / 2, x + h / 2 * k2),
+                            k4 = f(t + h, x + h * k3);
+      x += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  return x;
+}
+}  // namespace
+
+// Undamped, the damped definition y = θ + aθ̇ + Σ(c_i δ_i + d_i δ̇_i) is (8): a = 0, d = 0, c = (8) to 1e-12.
+TEST(DampedFlatOutput, UndampedLimitIsEquation8) {
+  const FlatOutputModel m = deluca_panzer(4);
+  const FlatOutputDefinition def = flat_output_definition(m);
+  const std::vector<double> c = flat_output_coefficients(m);
+  EXPECT_EQ(def.a, 0.0);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(def.c[i], c[i], 1e-12 * std::abs(c[i])) << "mode " << i + 1;
+    EXPECT_NEAR(def.d[i], 0.0, 1e-12 * std::abs(c[i])) << "mode " << i + 1;
+  }
+  // friction alone changes neither the flat output nor (8)
+  FlatOutputModel mb = m;
+  mb.viscous = 0.05;
+  EXPECT_FALSE(mb.damped());
+  EXPECT_EQ(flat_output_coefficients(mb), c);
+  // damped, the undamped forms refuse
+  EXPECT_THROW(flat_output_coefficients(damped_deluca_panzer(3, 0.0)), Error);
+}
+
+// The definition (partial fractions at the damped roots) and the plan's parametrisation θ = P(D) y,
+// δ_i = (φ_i' J/ω_i²) D² Π_{j≠i} p_j(D)/ω_j² y are two independent derivations: the definition applied to the
+// plan's θ, θ̇, δ, δ̇ gives back y to 1e-10 rad at 50 times, for 3 and 8 modes.
+TEST(DampedFlatOutput, DefinitionRecoversTheFlatOutput) {
+  for (int modes : {3, 8}) {
+    const FlatOutputModel m = damped_deluca_panzer(modes, 0.02);
+    const FlatOutputDefinition def = flat_output_definition(m);
+    double a = 0.0;  // −P'(0) = −Σ 2ζ_j/ω_j
+    for (int j = 0; j < modes; ++j) a -= 2.0 * m.zeta[j] / m.omega[j];
+    EXPECT_NEAR(def.a, a, 1e-14);
+    const FlatOutputPlan plan = smooth_bang_bang_for_duration(m, M_PI / 2, 2.0, {0.28, 0.2});
+    for (int k = 0; k <= 50; ++k) {
+      const double t = 2.0 * k / 50.0 + (k == 50 ? 0.0 : 1e-3);
+      double y = plan.theta(t) + def.a * plan.theta(t, true);
+      for (int i = 0; i < modes; ++i) y += def.c[i] * plan.delta(t, i) + def.d[i] * plan.delta(t, i, true);
+      EXPECT_NEAR(y, plan.y(t), 1e-10) << modes << " modes, t = " << t;
+    }
+  }
+}
+
+// Rest to rest on the damped model with friction b = 0.02 N m s/rad: integrated independently (RK4, 2e4 steps per
+// piece) from rest under the plan's torque, the arm ends at rest at Δθ — δ and δ̇/ω below 1e-9 of the peak
+// deformation, hub angle within 1e-9 rad — while the undamped plan leaves a residual above 1e-3 of the peak.
+TEST(DampedFlatOutput, RestToRestOnTheDampedModel) {
+  const FlatOutputModel m = damped_deluca_panzer(3, 0.02);
+  const FlatOutputPlan plan = smooth_bang_bang_for_duration(m, M_PI / 2, 2.0, {0.28, 0.2});
+  FlatOutputModel undamped = m;
+  undamped.zeta.clear();
+  undamped.viscous = 0.0;
+  const FlatOutputPlan naive = smooth_bang_bang_for_duration(undamped, M_PI / 2, 2.0, {0.28, 0.2});
+  const Eigen::VectorXd x = rk4_damped(m, plan, 20000), xn = rk4_damped(m, naive, 20000);
+  double hub = x(0), hub_rate = x(4);
+  for (int i = 0; i < 3; ++i) {
+    hub += m.hub_slope[i] * x(1 + i);
+    hub_rate += m.hub_slope[i] * x(5 + i);
+  }
+  EXPECT_NEAR(hub, M_PI / 2, 1e-9);
+  EXPECT_NEAR(hub_rate, 0.0, 1e-8);
+  double worst_naive = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    const double pk = peak_deformation(plan, i);
+    EXPECT_LT(std::abs(x(1 + i)), 1e-9 * pk) << "mode " << i + 1;
+    EXPECT_LT(std::abs(x(5 + i)) / m.omega[i], 1e-9 * pk) << "mode " << i + 1;
+    worst_naive = std::max(worst_naive, std::abs(xn(1 + i)) / pk);
+  }
+  EXPECT_GT(worst_naive, 1e-3);
+  // and the plan's hub angle is the simulated one at the end
+  EXPECT_NEAR(plan.hub_angle(2.0), M_PI / 2, 1e-12);
+}
+
+// Case (b) with friction (bisection on the peak) inverts case (a): 2 s to 1e-6.
+TEST(DampedFlatOutput, TorqueCaseInvertsDurationCaseWithFriction) {
+  const FlatOutputModel m = damped_deluca_panzer(3, 0.02);
+  const SmoothBangBangFractions f{0.27845, 0.2};
+  const double peak = smooth_bang_bang_for_duration(m, M_PI / 2, 2.0, f).peak_torque();
+  const FlatOutputPlan b = smooth_bang_bang_for_torque(m, M_PI / 2, peak, f);
+  EXPECT_NEAR(b.duration(), 2.0, 1e-6);
+  EXPECT_NEAR(b.peak_torque(), peak, 1e-9);
+  // friction raises the torque of the constant-acceleration phase above J a (that of the frictionless plan)
+  EXPECT_GT(peak, smooth_bang_bang_for_duration(deluca_panzer(3), M_PI / 2, 2.0, f).peak_torque());
+}
+
+// Bad damping input names it.
+TEST(DampedFlatOutput, BadInput) {
+  FlatOutputModel m = deluca_panzer(3);
+  m.zeta = {0.01, 0.02};
+  EXPECT_THROW(flat_output_definition(m), InputError);
+  m.zeta = {0.01, 0.02, 1.0};
+  EXPECT_THROW(flat_output_definition(m), InputError);
+  m.zeta.clear();
+  m.viscous = -1.0;
+  EXPECT_THROW(flat_output_definition(m), InputError);
+}

@@ -82,3 +82,32 @@ TEST(Planner, NoiseLeavesResidualAndClampedAnglePdRemovesIt) {
   EXPECT_LT(residual_open, 0.05 * peak);   // but small
   EXPECT_LT(residual_pd, 0.05 * residual_open);
 }
+
+// The damped extension through the scenario: ζ = (0.02, 0.03, 0.05) on the unconstrained modes and viscous joint
+// friction b = 0.02 N m s/rad are planned for (planning_model takes them from the scenario); simulated open
+// loop by CVODE on that model the residual tip deflection is below 1e-7 of the peak, while the plan that ignores
+// them leaves more than 1e-3 of the peak — and lands short of π/2 by the friction's work.
+TEST(Planner, DampingAndFrictionArePlannedFor) {
+  Scenario s = deluca_panzer_plan();
+  s.arm.links[0].modes.damping_ratio = {0.02, 0.03, 0.05};
+  s.arm.joints[0].friction.viscous = 0.02;
+  const FlatOutputModel m = planning_model(s);
+  ASSERT_TRUE(m.damped());
+  ASSERT_EQ(m.viscous, 0.02);
+  FlatOutputModel undamped = m;
+  undamped.zeta.clear();
+  undamped.viscous = 0.0;
+  const SmoothBangBangFractions f{s.trajectory.start_fraction, s.trajectory.mid_fraction};
+  auto run = [&](const FlatOutputModel& model) {
+    Scenario c = s;
+    c.trajectory = TrajectorySpec{};
+    apply_plan(std::make_shared<const FlatOutputPlan>(smooth_bang_bang_for_duration(model, M_PI / 2, 2.0, f)), c);
+    return simulate(c);
+  };
+  const SimulationResult planned = run(m), naive = run(undamped);
+  const double peak = tip_deflection(planned.table, 0.0, 2.0);
+  EXPECT_LT(tip_deflection(planned.table, 2.0, 4.0), 1e-7 * peak);
+  EXPECT_NEAR(planned.table.column("theta1").back(), M_PI / 2, 1e-8);
+  EXPECT_GT(tip_deflection(naive.table, 2.0, 4.0), 1e-3 * peak);
+  EXPECT_LT(naive.table.column("theta1").back(), M_PI / 2 - 0.01);
+}

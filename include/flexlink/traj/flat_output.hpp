@@ -10,6 +10,12 @@
 ///
 /// θ here is seed 003's angle to the instantaneous centre of mass; flexlink's hub angle (q's θ with
 /// hub-frame modes) is θ + Σ φ_i'(0) δ_i.
+///
+/// Modal damping and viscous joint friction (the extension seed 003 cites as [9]; derived here, the
+/// paper gives no formulas): J θ̈ = u, δ̈_i + 2ζ_i ω_i δ̇_i + ω_i² δ_i = φ_i'(0) u with the net joint torque
+/// u = τ − b θ̇_h. With P(s) = Π_j p_j(s)/ω_j², p_j = s² + 2ζ_j ω_j s + ω_j², the flat output y has
+/// u = J s² P(s) y, θ = P(s) y, δ_i = (φ_i'(0) J/ω_i²) s² Π_{j≠i}(p_j/ω_j²) y — damping changes P, friction
+/// only adds b θ̇_h to the torque, so y itself does not depend on b. Undamped, P = Π(1 + s²/ω²) and this is (8)-(12).
 
 #include <Eigen/Core>
 #include <vector>
@@ -20,21 +26,36 @@
 
 namespace flexlink {
 
-//! The data of (5)-(6).
+//! The data of (5)-(6), with the damped extension.
 struct FlatOutputModel {
   double J = 0.0;                 //!< J = J_0 + J_p + M_p ℓ² + ρℓ³/3 [kg m²]
   std::vector<double> omega;      //!< ω_i [rad/s], distinct
   std::vector<double> hub_slope;  //!< φ_i'(0) (unit-mass unconstrained modes) [1/unit of δ]
+  std::vector<double> zeta;       //!< ζ_i modal damping ratios, 0 ≤ ζ_i < 1 (empty: undamped)
+  double viscous = 0.0;           //!< b ≥ 0, viscous joint friction −b θ̇_h [N m s/rad]
+  bool damped() const;            //!< any ζ_i ≠ 0 (b alone leaves y and Q as undamped)
 };
 
-//! (5)-(6) from unconstrained modes (BeamBase::Hub).
-FlatOutputModel flat_output_model(const BeamModes& unconstrained_modes);
+//! (5)-(6) from unconstrained modes (BeamBase::Hub); ζ and b default to 0.
+FlatOutputModel flat_output_model(const BeamModes& unconstrained_modes, std::vector<double> zeta = {},
+                                  double viscous = 0.0);
 
-//! c_i = −1/(J φ_i'(0)) Π_{j≠i} ω_j²/(ω_j² − ω_i²)  (8).
+//! c_i = −1/(J φ_i'(0)) Π_{j≠i} ω_j²/(ω_j² − ω_i²)  (8) (the undamped model; Error when damped()).
 std::vector<double> flat_output_coefficients(const FlatOutputModel& m);
 
-//! Q of (10): rows (y, ÿ, …, y^[2n_e]) in terms of (θ, δ_1 … δ_ne).
+//! Q of (10): rows (y, ÿ, …, y^[2n_e]) in terms of (θ, δ_1 … δ_ne) (undamped model; Error when damped()).
 Eigen::MatrixXd flat_output_map(const FlatOutputModel& m);
+
+//! The flat output of the damped model as a function of the state: y = θ + a θ̇ + Σ_i (c_i δ_i + d_i δ̇_i).
+struct FlatOutputDefinition {
+  double a = 0.0;          //!< a = −P'(0) = −Σ 2ζ_j/ω_j
+  std::vector<double> c;   //!< undamped: (8)
+  std::vector<double> d;   //!< undamped: 0
+};
+
+//! Derived (see the file comment): 1 − (1 + a s) P(s) = s² R(s) fixes a, and c_i + d_i s is R(s)·Π ω_j²/(J φ_i'(0)
+//! Π_{j≠i} p_j(s)) reduced modulo p_i(s), i.e. matched at the root s_i = −ζ_i ω_i + jω_i √(1 − ζ_i²).
+FlatOutputDefinition flat_output_definition(const FlatOutputModel& m);
 
 //! A planned flat-output trajectory and everything derived from it.
 class FlatOutputPlan : public TorquePlan {
@@ -49,11 +70,11 @@ class FlatOutputPlan : public TorquePlan {
   double duration() const override;
   //! y_d^[k](t), 0 ≤ k ≤ 2 n_e + 2 (outside [0, T] the arm is at rest at its end values).
   double y(double t, int k = 0) const;
-  //! Nominal torque (12) [N m].
+  //! Nominal torque (12) [N m]; damped: τ = J s² P(s) y + b θ̇_h.
   double torque(double t) const override;
   //! Deformation δ_i(t) (and its rate with `rate`).
   double delta(double t, int i, bool rate = false) const;
-  //! Seed 003's θ = y − Σ c_i δ_i (and θ̇).
+  //! Seed 003's θ = P(d/dt) y (undamped: y − Σ c_i δ_i) (and θ̇).
   double theta(double t, bool rate = false) const;
   //! The hub (joint) angle θ + Σ φ_i'(0) δ_i.
   double hub_angle(double t) const override;
@@ -67,8 +88,8 @@ class FlatOutputPlan : public TorquePlan {
   const std::vector<Piece>& pieces() const { return pieces_; }
 
  private:
-  // Σ_i w_i D^{2i} ÿ at t, for weights w_i on the even derivatives of ÿ (odd = rate: D^{2i+1}).
-  double even_derivatives(double t, const std::vector<double>& w, bool rate) const;
+  // Σ_k w_k y^[k + order] at t (y^[0] = y, y^[1] = ẏ, y^[k ≥ 2] from the ÿ pieces).
+  double derivatives(double t, const std::vector<double>& w, int order) const;
   int locate(double t, double& s) const;
 
   FlatOutputModel model_;
@@ -76,9 +97,8 @@ class FlatOutputPlan : public TorquePlan {
   std::vector<std::vector<Bernstein>> dacc_;  // per piece: ÿ and its s-derivatives up to order 2 n_e + 1
   std::vector<Bernstein> vel_, pos_;           // per piece: ∫ÿ ds and ∫∫ÿ ds² (zero at s = 0)
   std::vector<double> y0_, yd0_;               // y and ẏ at each piece's start
-  std::vector<double> c_;                      // (8)
-  std::vector<double> e_all_;                  // e_i(1/ω²), i = 0…n_e
-  std::vector<std::vector<double>> e_but_;     // e_i over j ≠ k, per mode k
+  std::vector<double> P_;                      // coefficients of P(s) = Π p_j/ω_j² in s, degree 2 n_e
+  std::vector<std::vector<double>> P_but_;     // of Π_{j≠k} p_j/ω_j², per mode k
 };
 
 //! The flat-output polynomial of degree 4 n_e + 5 (seed 003 sect. 4): y_d = Δθ·S_{2n_e+2}(t/T).
@@ -93,10 +113,11 @@ struct SmoothBangBangFractions {
 //! Case (a): duration T given, the bang-bang level (≈ the peak torque) follows from the two-stage scaling.
 FlatOutputPlan smooth_bang_bang_for_duration(const FlatOutputModel& m, double displacement, double duration,
                                              const SmoothBangBangFractions& f = {});
-//! Case (b): torque level τ_max given, the duration follows.
+//! Case (b): torque level τ_max given, the duration follows (with friction b > 0 the torque of the constant-
+//! acceleration phases grows with the rate, so T is found by bisection on the peak |τ| = τ_max).
 FlatOutputPlan smooth_bang_bang_for_torque(const FlatOutputModel& m, double displacement, double tau_max,
                                            const SmoothBangBangFractions& f = {});
-//! The level |τ| of the constant-torque phases B and D of a smooth bang-bang plan.
+//! The level |τ| in the middle of phase B of a smooth bang-bang plan (constant over B and D unless b > 0).
 double bang_bang_level(const FlatOutputPlan& plan);
 
 }  // namespace flexlink

@@ -14,7 +14,9 @@
 namespace flexlink {
 
 //! The flat-output model (5)-(6) of a scenario's (single, uniform) link: unconstrained modes with its hub
-//! and payload, n_e = trajectory.modes (or the link's mode count).
+//! and payload, n_e = trajectory.modes (or the link's mode count), the link's modes.damping_ratio (applied to
+//! these unconstrained modes: exact when the scenario's basis is `unconstrained`) and the joint's viscous
+//! friction. Coulomb friction and Kelvin-Voigt damping are not planned for.
 FlatOutputModel planning_model(const Scenario& scenario);
 
 //! The flat-output plan the scenario's trajectory section asks for (polynomial, smooth_bang_bang; InputError
