@@ -36,11 +36,12 @@ FlatOutputModel planning_model(const Scenario& s) {
 FlatOutputPlan plan_trajectory(const Scenario& s) {
   const TrajectorySpec& t = s.trajectory;
   if (t.kind == TrajectoryKind::InputShaped || t.kind == TrajectoryKind::FrequencyInversion ||
-      t.kind == TrajectoryKind::Optimal)
+      t.kind == TrajectoryKind::Optimal || t.kind == TrajectoryKind::WienerFeedforward)
     throw InputError(std::string("trajectory.type: ") +
                      (t.kind == TrajectoryKind::InputShaped         ? "input_shaped"
                       : t.kind == TrajectoryKind::FrequencyInversion ? "frequency_inversion"
-                                                                     : "optimal") +
+                      : t.kind == TrajectoryKind::Optimal            ? "optimal"
+                                                                     : "wiener_feedforward") +
                      " is not a flat-output plan (this planner does polynomial and smooth_bang_bang); flexsim applies "
                      "it, C++ callers use plan_torque()");
   const FlatOutputModel m = planning_model(s);
@@ -102,8 +103,21 @@ OptimalPlan optimal_trajectory_plan(const Scenario& s) {
   return optimal_plan(OneLinkPlant(s.arm), o);
 }
 
+WienerMotorPlan wiener_feedforward_plan(const Scenario& s) {
+  const TrajectorySpec& t = s.trajectory;
+  if (t.kind != TrajectoryKind::WienerFeedforward) throw InputError("trajectory.type: not wiener_feedforward");
+  if (s.controller.kind != ControllerKind::JointPd)
+    throw InputError("trajectory: wiener_feedforward commands the motor angle; it needs a joint_pd controller");
+  const double d = one_displacement(s);
+  const OneLinkPlant plant(s.arm);
+  const WienerDesign design = wiener_design(motor_angle_transfer(plant, plant.basis(0).length()));
+  return WienerMotorPlan(design, quasi_parabolic_profile(d, t.acceleration, t.snap));
+}
+
 std::shared_ptr<const TorquePlan> plan_torque(const Scenario& s) {
   switch (s.trajectory.kind) {
+    case TrajectoryKind::WienerFeedforward:
+      return std::make_shared<const WienerMotorPlan>(wiener_feedforward_plan(s));
     case TrajectoryKind::Optimal: return std::make_shared<const OptimalPlan>(optimal_trajectory_plan(s));
     case TrajectoryKind::InputShaped: return std::make_shared<const InputShapedPlan>(input_shaped_plan(s));
     case TrajectoryKind::FrequencyInversion:
@@ -148,12 +162,14 @@ CsvTable plan_table(const TorquePlan& plan, double rate) {
   // Flat-output plans also give y and the planner's deformations, optimal plans the deformations of their model.
   const auto* flat = dynamic_cast<const FlatOutputPlan*>(&plan);
   const auto* optimal = dynamic_cast<const OptimalPlan*>(&plan);
+  const auto* wiener = dynamic_cast<const WienerMotorPlan*>(&plan);
   const int ne = flat      ? static_cast<int>(flat->model().omega.size())
                  : optimal ? static_cast<int>(optimal->model().hub.size()) - 1
                            : 0;
   CsvTable t;
   t.names = {"t", "tau1", "theta1"};
   if (flat) t.names.push_back("y");
+  if (wiener) t.names.insert(t.names.end(), {"tip_reference", "profile"});
   for (int i = 1; i <= ne; ++i) t.names.push_back("delta1_" + std::to_string(i));
   t.columns.assign(t.names.size(), {});
   const long n = static_cast<long>(std::floor(plan.duration() * rate * (1.0 + 1e-12)));
@@ -164,6 +180,10 @@ CsvTable plan_table(const TorquePlan& plan, double rate) {
     t.columns[2].push_back(plan.hub_angle(time));
     if (optimal)
       for (int i = 0; i < ne; ++i) t.columns[3 + i].push_back(optimal->coordinate(time, 1 + i) + 0.0);
+    if (wiener) {
+      t.columns[3].push_back(wiener->tip_reference(time));
+      t.columns[4].push_back(wiener->profile(time));
+    }
     if (!flat) continue;
     t.columns[3].push_back(flat->y(time));
     for (int i = 0; i < ne; ++i) t.columns[4 + i].push_back(flat->delta(time, i) + 0.0);  // no −0
@@ -179,6 +199,7 @@ const char* kind_name(TrajectoryKind k) {
     case TrajectoryKind::InputShaped: return "input-shaped";
     case TrajectoryKind::FrequencyInversion: return "frequency-inversion";
     case TrajectoryKind::Optimal: return "optimal";
+    case TrajectoryKind::WienerFeedforward: return "Wiener-feedforward";
     case TrajectoryKind::None: break;
   }
   return "planned";
@@ -200,9 +221,11 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
   r.level = bang_bang ? bang_bang_level(*flat) : r.peak_torque;
   const double disp = plan.hub_angle(r.duration) - plan.hub_angle(0.0);
 
-  // Open loop on the full model: the plan's torque, no controller, no sensors.
+  // Open loop on the full model: the plan's torque, no controller, no sensors (a motor-angle plan keeps the
+  // scenario's joint PD, the inner loop it is made for).
+  const auto* wiener = dynamic_cast<const WienerMotorPlan*>(&plan);
   Scenario s = scenario;
-  s.controller = ControllerSpec{};
+  if (!wiener) s.controller = ControllerSpec{};
   s.sensors.clear();
   s.output.energy = false;
   s.trajectory = TrajectorySpec{};
@@ -226,6 +249,33 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
   }
   std::ostringstream o;
   o.precision(5);
+  if (wiener) {  // closed loop: the torque is the PD's, the tip is compared with θ_nr (16) and with P_p
+    const auto& tau = sim.table.column("tau1");
+    const double theta0 = scenario.initial.theta.empty() ? 0.0 : scenario.initial.theta[0];
+    double profile_error = 0.0;
+    r.peak_torque = 0.0;
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      r.peak_torque = std::max(r.peak_torque, std::abs(tau[k]));
+      // the linear model's tip angle θ + w(ℓ)/ℓ, as in G_n (not atan2: w/ℓ reaches 0.3 here)
+      const double w = -x[k] * std::sin(th[k]) + y[k] * std::cos(th[k]);
+      const double tip = th[k] + w / scenario.arm.links[0].length - theta0;
+      r.tip_error = std::max(r.tip_error, std::abs(tip - wiener->tip_reference(t[k])));
+      profile_error = std::max(profile_error, std::abs(tip - wiener->profile(t[k])));
+    }
+    r.level = r.peak_torque;
+    r.rigid_minimum = rigid_minimum_time(H(0, 0), disp, r.peak_torque);
+    const double profile_end = wiener->breakpoints().end()[-2];
+    o << "Planned a Wiener-feedforward motion of " << disp << " rad for '" << scenario.name
+      << "' (seed 002 (16)-(18)): the quasi-parabolic tip profile ends at " << profile_end
+      << " s, the motor reference settles (1e-9) by " << r.duration << " s. Tracked by the scenario's joint PD on its full model ("
+      << plant->basis(0).size() << " " << to_string(scenario.arm.links[0].modes.basis) << " modes) the motor needs at most "
+      << r.peak_torque << " N m; the tip follows the realisable reference within " << r.tip_error * 1e3
+      << " mrad and the profile within " << profile_error * 1e3 << " mrad (its non-minimum-phase price); the tip deflects at most "
+      << r.peak_deflection * 1e3 << " mm during the motion and " << r.residual * 1e3 << " mm in the " << settle
+      << " s after it.";
+    r.summary = o.str();
+    return r;
+  }
   const std::string kind = kind_name(scenario.trajectory.kind);
   o << "Planned " << (std::string("aeio").find(kind[0]) != std::string::npos ? "an " : "a ") << kind
     << " rest-to-rest motion of " << disp << " rad for '" << scenario.name << "'";

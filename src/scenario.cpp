@@ -799,19 +799,17 @@ InputSpec Parser::input(const Value& v, std::size_t joints) const {
 TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& links) const {
   const Map map(*this, v,
                 {"type", "displacement", "duration", "tau_max", "start_fraction", "mid_fraction", "modes", "shaper",
-                 "command", "tolerance", "objective", "intervals", "solver", "hessian"});
+                 "command", "tolerance", "objective", "intervals", "solver", "hessian", "acceleration", "snap"});
   TrajectorySpec spec;
-  const Value& type =
-      map.require("type", "polynomial, smooth_bang_bang, input_shaped, frequency_inversion or optimal");
+  const Value& type = map.require(
+      "type", "polynomial, smooth_bang_bang, input_shaped, frequency_inversion, optimal or wiener_feedforward");
   const std::string name = text(type);
-  if (name == "wiener_feedforward")
-    fail(type, "trajectory type 'wiener_feedforward' commands the motor angle (seed 002 (38)), but flexsim drives the "
-               "joint by torque; it is available from C++ only (flexlink/traj/wiener_feedforward.hpp)");
   spec.kind = choice<TrajectoryKind>(type, {{"polynomial", TrajectoryKind::Polynomial},
                                             {"smooth_bang_bang", TrajectoryKind::SmoothBangBang},
                                             {"input_shaped", TrajectoryKind::InputShaped},
                                             {"frequency_inversion", TrajectoryKind::FrequencyInversion},
-                                            {"optimal", TrajectoryKind::Optimal}});
+                                            {"optimal", TrajectoryKind::Optimal},
+                                            {"wiener_feedforward", TrajectoryKind::WienerFeedforward}});
   if (links.size() != 1) fail(v, "trajectory planning is for one-link arms in this version of flexlink");
   if (spec.kind == TrajectoryKind::InputShaped)
     map.only({"type", "displacement", "duration", "shaper", "command", "modes", "tolerance"}, "an input_shaped trajectory");
@@ -820,6 +818,9 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
   if (spec.kind == TrajectoryKind::Optimal)
     map.only({"type", "displacement", "objective", "tau_max", "duration", "intervals", "solver", "hessian"},
              "an optimal trajectory (it plans on the link's full model)");
+  if (spec.kind == TrajectoryKind::WienerFeedforward)
+    map.only({"type", "displacement", "acceleration", "snap"},
+             "a wiener_feedforward trajectory (Feliu's quasi-parabolic tip profile, seed 002 sect. 4.1)");
   if (spec.kind == TrajectoryKind::Polynomial || spec.kind == TrajectoryKind::SmoothBangBang)
     map.only({"type", "displacement", "duration", "tau_max", "start_fraction", "mid_fraction", "modes"},
              "a " + name + " trajectory");
@@ -869,6 +870,9 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
       if (spec.solver != OptimalSolver::Ipopt)
         fail(*hv, "goes with solver: ipopt (SLSQP and MMA build their own approximations)");
     }
+  } else if (spec.kind == TrajectoryKind::WienerFeedforward) {
+    spec.acceleration = positive(map.require("acceleration", "the tip profile's acceleration level A in rad/s^2"));
+    spec.snap = positive(map.require("snap", "the tip profile's fourth derivative C in rad/s^4 (A changes in 2 sqrt(A/C))"));
   } else {
     spec.duration = positive(map.require("duration", "the motion time T of the tip in s"));
   }
@@ -1101,6 +1105,9 @@ Scenario Parser::parse(const std::string& text_in) {
   if (const Value* x = top.find("trajectory")) {
     if (top.find("input")) fail(*x, "trajectory and input are exclusive: the trajectory's torque is the input");
     s.trajectory = trajectory(*x, s.arm.links);
+    if (s.trajectory.kind == TrajectoryKind::WienerFeedforward && s.controller.kind != ControllerKind::JointPd)
+      fail(*x, "a wiener_feedforward trajectory commands the motor angle (seed 002 (38)): it needs a controller of "
+               "type joint_pd, the inner motor position loop that tracks it");
   }
   if (const Value* x = top.find("sensors")) s.sensors = sensors(*x, s.arm.links);
   if (const Value* x = top.find("simulate")) s.simulate = simulate(*x);

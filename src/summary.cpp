@@ -28,8 +28,10 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
           : k == TrajectoryKind::InputShaped  ? "input-shaped"
           : k == TrajectoryKind::FrequencyInversion ? "frequency-inversion (non-causal, tip)"
           : k == TrajectoryKind::Optimal              ? "optimal"
+          : k == TrajectoryKind::WienerFeedforward    ? "Wiener-feedforward (motor angle, tracked by the PD)"
                                                     : "polynomial")
-      << " rest-to-rest plan of " << s.trajectory.displacement.at(0) << " rad (feedforward)";
+      << " rest-to-rest plan of " << s.trajectory.displacement.at(0) << " rad"
+      << (k == TrajectoryKind::WienerFeedforward ? "" : " (feedforward)");
   } else switch (s.input.kind) {
     case InputKind::None: o << "none"; break;
     case InputKind::Function: o << "a torque function set in code"; break;

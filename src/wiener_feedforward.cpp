@@ -7,6 +7,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "flexlink/error.hpp"
@@ -272,5 +273,35 @@ double RationalFilterResponse::operator()(double t) const {
 WienerFeedforward::WienerFeedforward(const WienerDesign& design, const OutputTrajectory& profile)
     : design_(design), tip_(design.filter_num, design.filter_den, profile),
       motor_(design.feedforward_num, design.feedforward_den, profile) {}
+
+namespace {
+RealPolynomial times_s(RealPolynomial p) {
+  p.insert(p.begin(), 0.0);
+  return p;
+}
+}  // namespace
+
+WienerMotorPlan::WienerMotorPlan(const WienerDesign& design, const OutputTrajectory& profile)
+    : ff_(design, profile), motor_rate_(times_s(design.feedforward_num), design.feedforward_den, profile) {
+  // the slowest pole of Ĝ_n (a_i, −b̄_j) and of G_n Ĝ_n (−b̄_j): e^{−σ t} < 1e-12 after 27.6/σ
+  double sigma = std::numeric_limits<double>::infinity();
+  for (const auto& a : design.stable_zeros) sigma = std::min(sigma, -a.real());
+  for (const auto& b : design.unstable_zeros) sigma = std::min(sigma, b.real());
+  const double tail = std::isfinite(sigma) ? 27.6 / sigma : 0.0;
+  duration_ = profile.end() + tail;
+}
+
+std::vector<double> WienerMotorPlan::breakpoints() const {
+  std::vector<double> b;  // the profile's pieces: θ_mr jumps there
+  for (const auto& p : motor_rate_.input().pieces()) b.push_back(p.t0);
+  b.push_back(motor_rate_.input().end());
+  b.push_back(duration_);
+  return b;
+}
+
+double WienerMotorPlan::hub_angle(double t) const { return ff_.motor_reference(t) - ff_.profile(-1.0); }
+double WienerMotorPlan::hub_rate(double t) const { return motor_rate_(t); }
+double WienerMotorPlan::tip_reference(double t) const { return ff_.tip_reference(t) - ff_.profile(-1.0); }
+double WienerMotorPlan::profile(double t) const { return ff_.profile(t) - ff_.profile(-1.0); }
 
 }  // namespace flexlink

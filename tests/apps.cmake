@@ -75,6 +75,12 @@ flexlink_app_test(app.flexmodes.exclusive_options -DCMD=$<TARGET_FILE:flexmodes>
 flexlink_app_test(app.flextraj.deluca_panzer -DCMD=$<TARGET_FILE:flextraj>
   "-DARGS=${SCENARIOS}/deluca_panzer_2008.yaml|-o|${APP_OUT}/dp_traj.csv" -DMUST_EXIST=${APP_OUT}/dp_traj.csv
   "-DSTDERR_REGEX=smooth bang-bang.*duration 2 s, peak torque 1.2 N m.*T_min = 1.446.*residual/peak")
+flexlink_app_test(app.flextraj.feliu_wiener -DCMD=$<TARGET_FILE:flextraj>
+  "-DARGS=${SCENARIOS}/feliu_wiener_1992.yaml|-o|${APP_OUT}/feliu_wiener.csv" -DMUST_EXIST=${APP_OUT}/feliu_wiener.csv
+  "-DSTDERR_REGEX=Wiener-feedforward.*realisable reference within 0.8[0-9]* mrad")
+flexlink_app_test(app.flexsim.feliu_wiener -DCMD=$<TARGET_FILE:flexsim>
+  "-DARGS=${SCENARIOS}/feliu_wiener_1992.yaml|-o|${APP_OUT}/feliu_wiener_sim.csv" -DMUST_EXIST=${APP_OUT}/feliu_wiener_sim.csv
+  "-DSTDERR_REGEX=Wiener-feedforward \\(motor angle, tracked by the PD\\).*Final theta1 = 0.2")
 flexlink_app_test(app.flextraj.no_trajectory -DCMD=$<TARGET_FILE:flextraj>
   "-DARGS=${SCENARIOS}/default.yaml|-o|${APP_OUT}/none_traj.csv" -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON
   "-DSTDERR_REGEX=no trajectory section" -DMUST_NOT_EXIST=${APP_OUT}/none_traj.csv)

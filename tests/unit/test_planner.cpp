@@ -111,3 +111,34 @@ TEST(Planner, DampingAndFrictionArePlannedFor) {
   EXPECT_GT(tip_deflection(naive.table, 2.0, 4.0), 1e-3 * peak);
   EXPECT_LT(naive.table.column("theta1").back(), M_PI / 2 - 0.01);
 }
+
+// wiener_feedforward through the scenario (data/scenarios/feliu_wiener_1992.yaml): the plan's hub angle is Feliu's
+// motor reference Ĝ_n P_p built independently here (1e-14 rad), its rate the derivative of it (central
+// differences, 1e-6 of the peak rate) and it ends at Δθ (1e-9). Tracked by the scenario's stiff joint PD on the
+// full model, the tip follows the realisable reference θ_nr within 1 mrad (measured 0.83) but not the profile
+// itself (> 5 mrad: the non-minimum-phase price, 10.1 measured); a soft PD (kp 50, kd 1) follows θ_nr only to > 5 mrad.
+TEST(Planner, WienerFeedforwardScenarioTracksTheRealisableReference) {
+  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/feliu_wiener_1992.yaml");
+  const WienerMotorPlan plan = wiener_feedforward_plan(s);
+  const OneLinkPlant plant(s.arm);
+  const WienerFeedforward ff(wiener_design(motor_angle_transfer(plant, 0.3048)),
+                             quasi_parabolic_profile(0.2, 7.875, 8648.646));
+  double peak_rate = 0.0;
+  for (int k = 0; k <= 400; ++k) peak_rate = std::max(peak_rate, std::abs(plan.hub_rate(plan.duration() * k / 400.0)));
+  const std::vector<double> breaks = plan.breakpoints();
+  for (std::size_t j = 0; j + 1 < breaks.size(); ++j) {
+    const double t = 0.5 * (breaks[j] + breaks[j + 1]), h = 1e-6;
+    EXPECT_NEAR(plan.hub_angle(t), ff.motor_reference(t), 1e-14) << "t = " << t;
+    EXPECT_NEAR(plan.hub_rate(t), (plan.hub_angle(t + h) - plan.hub_angle(t - h)) / (2 * h), 1e-6 * peak_rate) << "t = " << t;
+  }
+  EXPECT_NEAR(plan.hub_angle(plan.duration()), 0.2, 1e-9);
+  EXPECT_NEAR(plan.tip_reference(plan.duration()), 0.2, 1e-9);
+  const PlanReport stiff = report_plan(plan, s);
+  EXPECT_LT(stiff.tip_error, 1e-3);
+  s.controller.kp = {50.0};
+  s.controller.kd = {1.0};
+  EXPECT_GT(report_plan(wiener_feedforward_plan(s), s).tip_error, 5e-3);
+  // no joint PD: refused
+  s.controller = ControllerSpec{};
+  EXPECT_THROW(wiener_feedforward_plan(s), InputError);
+}

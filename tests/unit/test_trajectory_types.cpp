@@ -114,7 +114,9 @@ TEST(TrajectoryTypes, BadInputNamesTheKey) {
   EXPECT_NE(load_error("{type: polynomial, displacement: 1.0, duration: 1.5, shaper: zv}").find("trajectory.shaper:"), std::string::npos);
   EXPECT_NE(load_error("{type: frequency_inversion, displacement: 1.0, duration: 1.5, modes: 2}").find("trajectory.modes:"), std::string::npos);
   EXPECT_NE(load_error("{type: frequency_inversion, displacement: 1.0}").find("duration"), std::string::npos);
-  EXPECT_NE(load_error("{type: wiener_feedforward, displacement: 1.0, duration: 1.0}").find("motor angle"), std::string::npos);
+  EXPECT_NE(load_error("{type: wiener_feedforward, displacement: 1.0, duration: 1.0}").find("trajectory.duration:"), std::string::npos);
+  EXPECT_NE(load_error("{type: wiener_feedforward, displacement: 1.0, snap: 100.0}").find("trajectory.acceleration"), std::string::npos);
+  EXPECT_NE(load_error("{type: wiener_feedforward, displacement: 1.0, acceleration: 1.0, snap: 100.0}").find("joint_pd"), std::string::npos);
   // more modes than the link has, set in code past the loader
   Scenario s = parse_scenario(arm_yaml("{type: input_shaped, displacement: 1.0, duration: 1.5, shaper: zv}"));
   s.trajectory.modes = 5;

@@ -55,6 +55,7 @@ enum class TrajectoryKind {
   InputShaped,     ///< rigid bang-bang/trapezoid torque convolved with ZV/ZVD/EI shapers (Singer-Seering)
   FrequencyInversion,  ///< non-causal inversion of the tip angle (6.135)-(6.142), starts before the motion
   Optimal,         ///< minimum time / peak / energy by multiple shooting with Ipopt or NLopt (optimal_planner.hpp)
+  WienerFeedforward,  ///< Feliu's motor-angle reference Ĝ_n P_p (seed 002 (16)-(18)) for a joint PD to track
 };
 
 //! A planned rest-to-rest motion of a one-link arm; its torque is applied as feedforward and a
@@ -74,6 +75,8 @@ struct TrajectorySpec {
   int intervals = 200;                                         //!< optimal: N shooting intervals
   OptimalSolver solver = OptimalSolver::Ipopt;                 //!< optimal
   HessianKind hessian = HessianKind::Exact;                    //!< optimal, solver ipopt
+  double acceleration = 0.0;  //!< wiener_feedforward: the quasi-parabolic profile's level A [rad/s²]
+  double snap = 0.0;          //!< wiener_feedforward: its fourth derivative C [rad/s⁴]
 };
 
 enum class ControllerKind { None, JointPd };

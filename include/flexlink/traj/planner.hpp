@@ -10,6 +10,7 @@
 #include "flexlink/traj/frequency_inversion.hpp"
 #include "flexlink/traj/input_shaping.hpp"
 #include "flexlink/traj/optimal_planner.hpp"
+#include "flexlink/traj/wiener_feedforward.hpp"
 
 namespace flexlink {
 
@@ -38,6 +39,11 @@ FrequencyInversionPlan frequency_inversion_plan(const Scenario& scenario);
 //! with the default fractions.
 OptimalPlan optimal_trajectory_plan(const Scenario& scenario);
 
+//! The motor-angle plan of a `wiener_feedforward` section: Feliu's design (16)-(18) on the tip transfer
+//! function θ_tip/θ_motor of the scenario's linear model (motor_angle_transfer), applied to the quasi-parabolic
+//! profile (displacement, acceleration, snap); the scenario's joint PD tracks it (InputError without one).
+WienerMotorPlan wiener_feedforward_plan(const Scenario& scenario);
+
 //! Any trajectory type as a torque plan.
 std::shared_ptr<const TorquePlan> plan_torque(const Scenario& scenario);
 
@@ -62,6 +68,7 @@ struct PlanReport {
   double rigid_minimum = 0.0;   //!< T_min = 2 √(J Δθ/τ_peak) (13) [s]
   double peak_deflection = 0.0; //!< max |w(ℓ)| during the motion on the full model [m]
   double residual = 0.0;        //!< max |w(ℓ)| after T (for max(1 s, 3 periods of mode 1)) on the full model [m]
+  double tip_error = 0.0;       //!< wiener_feedforward: max |tip angle − θ_nr| tracked by the joint PD [rad]
   std::string summary;          //!< one paragraph
 };
 
@@ -69,7 +76,8 @@ struct PlanReport {
 CsvTable plan_table(const TorquePlan& plan, double output_rate);
 
 //! Simulates the plan open loop on the scenario's full model (all its modes, its basis, friction, damping)
-//! and reports peak torque, duration, the rigid bound and the residual vibration.
+//! and reports peak torque, duration, the rigid bound and the residual vibration; a wiener_feedforward plan
+//! is simulated with the scenario's joint PD tracking it (peak torque: the PD's) and reports the tip's error.
 PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario);
 
 }  // namespace flexlink

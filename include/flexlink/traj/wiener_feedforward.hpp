@@ -19,6 +19,7 @@
 
 #include "flexlink/dynamics/transfer.hpp"
 #include "flexlink/traj/frequency_inversion.hpp"
+#include "flexlink/traj/torque_plan.hpp"
 
 namespace flexlink {
 
@@ -88,6 +89,30 @@ class WienerFeedforward {
  private:
   WienerDesign design_;
   RationalFilterResponse tip_, motor_;
+};
+
+//! The motor reference as a plan for the scenario's joint PD — the inner motor position loop, "transfer 1"
+//! in seed 002 when it is stiff: hub_angle = θ_mr(t) − P_p(0), no feedforward torque (the PD drives). θ_mr
+//! jumps where the profile's fourth derivative does (Ĝ_n is improper); the plan lasts until θ_mr and θ_nr
+//! are within 1e-9 of their end value (the profile's end plus 27.6/σ, e^{−σt} < 1e-12, σ the slowest filter pole).
+class WienerMotorPlan : public TorquePlan {
+ public:
+  WienerMotorPlan(const WienerDesign& design, const OutputTrajectory& profile);
+  double torque(double) const override { return 0.0; }
+  double duration() const override { return duration_; }
+  std::vector<double> breakpoints() const override;
+  double hub_angle(double t) const override;
+  double hub_rate(double t) const override;
+  //! θ_nr(t) − P_p(0), the realisable tip reference (16) the tip follows when the motor follows θ_mr.
+  double tip_reference(double t) const;
+  //! P_p(t) − P_p(0), the desired (not realisable) profile.
+  double profile(double t) const;
+  const WienerFeedforward& feedforward() const { return ff_; }
+
+ private:
+  WienerFeedforward ff_;
+  RationalFilterResponse motor_rate_;  // s Ĝ_n P_p
+  double duration_ = 0.0;
 };
 
 }  // namespace flexlink

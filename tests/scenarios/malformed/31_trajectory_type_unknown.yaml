@@ -8,4 +8,4 @@ links:
     modes: {basis: unconstrained, count: 3, damping_ratio: [0.01, 0.01, 0.01]}
 payload: {mass: 0.117, inertia: 0.0}
 simulate: {duration: 2.0, integrator: cvode_bdf, rtol: 1.0e-8, atol: 1.0e-10, output_rate: 1000}
-trajectory: {type: wiener_feedforward, displacement: [1.5707963], duration: 2.0}
+trajectory: {type: bang_coast_bang, displacement: [1.5707963], duration: 2.0}
