@@ -26,6 +26,13 @@ std::string num(double x, int digits = 6) {
   return o.str();
 }
 
+std::string fixed(double x, int decimals) {
+  if (!std::isfinite(x)) return "—";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(decimals) << x;
+  return o.str();
+}
+
 std::string escape_json(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -93,9 +100,38 @@ struct Series {
   double width = 1.2;
 };
 
-std::string svg_plot(const std::string& title, const std::string& xlabel, const std::vector<Series>& series,
-                     const std::vector<std::pair<double, double>>& shaded = {}, bool logy = false) {
-  const double W = 860, H = 240, L = 70, R = 20, T = 28, B = 38;
+// Tick spacing 1, 2 or 5 × 10^k giving about `target` ticks over [lo, hi].
+double nice_step(double lo, double hi, int target) {
+  const double raw = (hi - lo) / target, mag = std::pow(10.0, std::floor(std::log10(raw))), r = raw / mag;
+  return (r < 1.5 ? 1.0 : r < 3.5 ? 2.0 : r < 7.5 ? 5.0 : 10.0) * mag;
+}
+
+// Tick positions at multiples of nice_step inside [lo, hi] (snapped to exact 0).
+std::vector<double> nice_ticks(double lo, double hi, int target = 5) {
+  const double step = nice_step(lo, hi, target);
+  std::vector<double> t;
+  for (double k = std::ceil(lo / step); k * step <= hi + 1e-9 * step; ++k) t.push_back(std::abs(k) < 0.5 ? 0.0 : k * step);
+  return t;
+}
+
+// Log-axis ticks (values are log10): whole decades, with 2 and 5 between when the range is under two decades.
+std::vector<std::pair<double, std::string>> log_ticks(double lo, double hi) {
+  std::vector<std::pair<double, std::string>> t;
+  const int every = hi - lo > 8 ? 2 : 1;
+  for (int e = static_cast<int>(std::ceil(lo)); e <= static_cast<int>(std::floor(hi)); ++e)
+    if (e % every == 0) t.emplace_back(e, "1e" + std::to_string(e));
+  if (hi - lo < 2)
+    for (int e = static_cast<int>(std::floor(lo)); e <= static_cast<int>(std::ceil(hi)); ++e)
+      for (int m : {2, 5})
+        if (const double v = e + std::log10(m); v >= lo && v <= hi) t.emplace_back(v, std::to_string(m) + "e" + std::to_string(e));
+  return t;
+}
+
+// A line plot; `shaded` x intervals (touching ones merged) get a legend entry "located windows".
+std::string svg_plot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
+                     const std::vector<Series>& series, std::vector<std::pair<double, double>> shaded = {},
+                     bool logy = false) {
+  const double W = 860, H = 250, L = 84, R = 20, T = 28, B = 38;
   double x0 = std::numeric_limits<double>::infinity(), x1 = -x0, y0 = x0, y1 = -x0;
   for (const Series& s : series)
     for (std::size_t k = 0; k < s.x.size(); ++k) {
@@ -105,6 +141,11 @@ std::string svg_plot(const std::string& title, const std::string& xlabel, const 
     }
   if (!(x1 > x0)) x1 = x0 + 1.0;
   if (!(y1 > y0)) y1 = y0 + 1.0, y0 -= 1.0;
+  {  // an x range that stops just short of a tick (a spectrum's 0.1 Hz … 59.9 Hz) is extended to it
+    const double step = nice_step(x0, x1, 8), a = std::floor(x0 / step) * step, b = std::ceil(x1 / step) * step;
+    if (x0 - a < 0.02 * (x1 - x0)) x0 = a;
+    if (b - x1 < 0.02 * (x1 - x0)) x1 = b;
+  }
   const double pad = 0.05 * (y1 - y0);
   y0 -= pad, y1 += pad;
   auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
@@ -113,27 +154,48 @@ std::string svg_plot(const std::string& title, const std::string& xlabel, const 
   o << std::setprecision(5);
   o << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H << "' viewBox='0 0 " << W << " " << H
     << "' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n";
-  for (const auto& [a, b] : shaded)
+  std::sort(shaded.begin(), shaded.end());
+  std::vector<std::pair<double, double>> merged;
+  for (const auto& w : shaded) {
+    if (!merged.empty() && w.first <= merged.back().second + 0.002 * (x1 - x0)) merged.back().second = std::max(merged.back().second, w.second);
+    else merged.push_back(w);
+  }
+  for (const auto& [a, b] : merged)
     o << "<rect x='" << X(a) << "' y='" << T << "' width='" << std::max(1.0, X(b) - X(a)) << "' height='" << H - T - B
       << "' fill='#f6d8a8' opacity='0.6'/>\n";
   o << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B
     << "' fill='none' stroke='#888'/>\n";
-  for (int i = 0; i <= 4; ++i) {  // ticks
-    const double yv = y0 + (y1 - y0) * i / 4.0, xv = x0 + (x1 - x0) * i / 4.0;
-    o << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << (logy ? "1e" + num(yv, 2) : num(yv, 3))
-      << "</text>\n<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv) << "' stroke='#eee'/>\n";
-    o << "<text x='" << X(xv) << "' y='" << H - B + 14 << "' text-anchor='middle'>" << num(xv, 3) << "</text>\n";
+  std::vector<std::pair<double, std::string>> yt;
+  if (logy) yt = log_ticks(y0, y1);
+  if (yt.size() < 2) {
+    yt.clear();
+    for (double v : nice_ticks(y0, y1)) yt.emplace_back(v, logy ? "1e" + num(v, 2) : num(v, 3));
   }
+  for (const auto& [yv, text] : yt)
+    o << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << text << "</text>\n<line x1='" << L
+      << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv) << "' stroke='#eee'/>\n";
+  for (double xv : nice_ticks(x0, x1, 8))
+    o << "<text x='" << X(xv) << "' y='" << H - B + 14 << "' text-anchor='middle'>" << num(xv, 4) << "</text>\n<line x1='"
+      << X(xv) << "' x2='" << X(xv) << "' y1='" << H - B << "' y2='" << H - B + 4 << "' stroke='#888'/>\n";
   o << "<text x='" << L << "' y='" << T - 10 << "' font-size='13' font-weight='bold'>" << escape_html(title) << "</text>\n";
   o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 6 << "' text-anchor='middle'>" << escape_html(xlabel) << "</text>\n";
-  double lx = W - R - 10;
-  for (auto it = series.rbegin(); it != series.rend(); ++it) {  // legend, right-aligned
-    lx -= 12.0 + 6.5 * static_cast<double>(it->label.size());
+  o << "<text transform='translate(14 " << (T + H - B) / 2 << ") rotate(-90)' text-anchor='middle'>" << escape_html(ylabel)
+    << "</text>\n";
+  // legend, right-aligned; 7 px a character is an upper bound for 11 px sans-serif
+  double lx = W - R;
+  if (!merged.empty()) {
+    lx -= 16.0 + 7.0 * 15;
+    o << "<rect x='" << lx << "' y='" << T - 19 << "' width='10' height='10' fill='#f6d8a8'/><text x='" << lx + 13
+      << "' y='" << T - 10 << "'>located windows</text>\n";
+  }
+  for (auto it = series.rbegin(); it != series.rend(); ++it) {
+    lx -= 28.0 + 7.0 * static_cast<double>(it->label.size());
     o << "<line x1='" << lx << "' x2='" << lx + 10 << "' y1='" << T - 14 << "' y2='" << T - 14 << "' stroke='" << it->colour
-      << "' stroke-width='2'/><text x='" << lx + 13 << "' y='" << T - 10 << "'>" << escape_html(it->label) << "</text>\n";
+      << "' stroke-width='" << std::max(2.0, it->width) << "'/><text x='" << lx + 13 << "' y='" << T - 10 << "'>"
+      << escape_html(it->label) << "</text>\n";
   }
   for (const Series& s : series) {
-    o << "<polyline fill='none' stroke='" << s.colour << "' stroke-width='" << s.width << "' points='";
+    o << "<polyline fill='none' stroke='" << s.colour << "' stroke-width='" << s.width << "' stroke-linejoin='round' points='";
     // at most ~1500 points: min/max per pixel column keeps the envelope
     const std::size_t n = s.x.size(), per = std::max<std::size_t>(1, n / 750);
     for (std::size_t a = 0; a < n; a += per) {
@@ -153,6 +215,23 @@ std::string svg_plot(const std::string& title, const std::string& xlabel, const 
   o << "</svg>\n";
   return o.str();
 }
+
+// The unit of a compared channel, from the scenario's sensor of that name ("tauN": the joint torque).
+std::string channel_unit(const Scenario& s, const std::string& channel) {
+  if (channel.rfind("tau", 0) == 0) return "N m";
+  for (const SensorSpec& k : s.sensors) {
+    if (k.kind == SensorKind::TipPosition && (channel == k.name + "_x" || channel == k.name + "_y")) return "m";
+    if (k.name != channel) continue;
+    switch (k.kind) {
+      case SensorKind::JointAngle: return "rad";
+      case SensorKind::Strain: return "-";
+      case SensorKind::TipAcceleration: return "m/s²";
+      case SensorKind::TipPosition: return "m";
+    }
+  }
+  return "";
+}
+std::string with_unit(const std::string& what, const std::string& unit) { return unit.empty() ? what : what + " [" + unit + "]"; }
 
 // Amplitude spectrum (Hann window) of a residual, up to `fmax`.
 void spectrum(const std::vector<double>& r_in, double dt, double fmax, std::vector<double>& f, std::vector<double>& a) {
@@ -200,11 +279,11 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>flexdiag: " << escape_html(nominal.name)
     << "</title>\n<style>body{font-family:sans-serif;max-width:900px;margin:20px auto;color:#222}"
-       "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right}"
-       "td:first-child,th:first-child{text-align:left}.ok{color:#1a7f37;font-weight:bold}.miss{color:#b42318;font-weight:bold}"
+       "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:3px 6px;text-align:right;white-space:nowrap}"
+       "td:first-child,th:first-child,td.t,th.t{text-align:left}td.t{white-space:normal}.nw{white-space:nowrap}.ok{color:#1a7f37;font-weight:bold}.miss{color:#b42318;font-weight:bold}"
        "tr.sig{background:#eef7ee}</style></head><body>\n";
   o << "<h1>flexdiag report</h1>\n<p>Scenario <code>" << escape_html(nominal.path) << "</code>, recording <code>"
-    << escape_html(rec.path) << "</code> (" << rec.samples() << " samples, " << num(rec.sample_period * 1e3, 4)
+    << escape_html(rec.path) << "</code> (" << rec.samples() << " samples, one every " << num(rec.sample_period * 1e3, 4)
     << " ms). Replay: <b>" << to_string(d.replay) << "</b> — " << escape_html(d.replay_reason) << ".</p>\n";
   o << "<p>Verdict: <span class='" << (d.selected.empty() ? "ok" : "miss") << "'>" << escape_html(d.verdict) << "</span>";
   if (!d.selected.empty()) {
@@ -221,42 +300,45 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
   std::vector<std::pair<double, double>> shaded;
   for (std::size_t i = 0; i < std::min<std::size_t>(3, d.windows.size()); ++i) shaded.emplace_back(d.windows[i].start, d.windows[i].end);
   for (std::size_t c = 0; c < d.channels.size(); ++c) {
+    const std::string unit = channel_unit(nominal, d.channels[c]);
     o << "<h2>" << escape_html(d.channels[c]) << "</h2>\n";
-    std::vector<Series> s = {{d.t, d.measured[c], "#222", "measured", 1.0}, {d.t, d.nominal[c], "#d62728", "nominal", 1.2}};
+    // measured as a wide grey band under the replays, so that it stays visible where a replay matches it
+    std::vector<Series> s = {{d.t, d.measured[c], "#a0a0a0", "measured", 2.4}, {d.t, d.nominal[c], "#d62728", "nominal", 1.2}};
     if (!d.selected.empty()) s.push_back({d.t, d.fitted[c], "#1f77b4", "fitted", 1.2});
-    o << svg_plot(d.channels[c] + ": measured, nominal and fitted", "t [s]", s);
+    o << svg_plot(d.channels[c] + ": measured, nominal and fitted", "t [s]", with_unit(d.channels[c], unit), s);
     std::vector<double> r0(d.t.size()), r1(d.t.size());
     for (std::size_t k = 0; k < d.t.size(); ++k) r0[k] = d.measured[c][k] - d.nominal[c][k], r1[k] = d.measured[c][k] - d.fitted[c][k];
     std::vector<Series> rs = {{d.t, r0, "#d62728", "residual, nominal", 1.0}};
     if (!d.selected.empty()) rs.push_back({d.t, r1, "#1f77b4", "residual, fitted", 1.0});
-    o << svg_plot(d.channels[c] + ": residual (shaded: the windows where it concentrates)", "t [s]", rs, shaded);
+    o << svg_plot(d.channels[c] + ": residual, measured − replay", "t [s]", with_unit("residual", unit), rs, shaded);
     std::vector<double> f0, a0, f1, a1;
     const double fmax = std::min(0.5 / rec.sample_period, 60.0);
     spectrum(r0, rec.sample_period, fmax, f0, a0);
     std::vector<Series> ss = {{f0, a0, "#d62728", "nominal", 1.0}};
     if (!d.selected.empty()) spectrum(r1, rec.sample_period, fmax, f1, a1), ss.push_back({f1, a1, "#1f77b4", "fitted", 1.0});
-    o << svg_plot(d.channels[c] + ": residual amplitude spectrum", "f [Hz]", ss, {}, true);
+    o << svg_plot(d.channels[c] + ": residual amplitude spectrum (Hann window)", "f [Hz]", with_unit("amplitude", unit), ss, {}, true);
   }
-  o << "<h2>Where the nominal residual concentrates</h2>\n<table><tr><th>window [s]</th><th>share</th><th>what happens</th></tr>\n";
+  o << "<h2>Where the nominal residual concentrates</h2>\n<table><tr><th>window [s]</th><th>share</th><th class='t'>what happens</th></tr>\n";
   for (std::size_t i = 0; i < std::min<std::size_t>(5, d.windows.size()); ++i)
     o << "<tr><td>" << num(d.windows[i].start, 4) << " – " << num(d.windows[i].end, 4) << "</td><td>"
-      << num(100.0 * d.windows[i].share, 3) << " %</td><td>" << escape_html(d.windows[i].what) << "</td></tr>\n";
-  o << "</table>\n<h2>Spectral findings</h2>\n<table><tr><th>channel</th><th>measured [Hz]</th><th>model [Hz]</th><th>finding</th></tr>\n";
+      << num(100.0 * d.windows[i].share, 3) << " %</td><td class='t'>" << escape_html(d.windows[i].what) << "</td></tr>\n";
+  o << "</table>\n<h2>Spectral findings</h2>\n<table><tr><th>channel</th><th>measured [Hz]</th><th>model [Hz]</th><th class='t'>finding</th></tr>\n";
   for (const SpectralFinding& s : d.spectral)
     o << "<tr><td>" << escape_html(s.channel) << "</td><td>" << num(s.measured_hz, 4) << "</td><td>"
-      << (s.model_hz > 0 ? num(s.model_hz, 4) : "—") << "</td><td>" << escape_html(s.what) << "</td></tr>\n";
+      << (s.model_hz > 0 ? num(s.model_hz, 4) : "—") << "</td><td class='t'>" << escape_html(s.what) << "</td></tr>\n";
   o << "</table>\n<h2>Candidates</h2>\n<p>Kept when the held-out NRMSE falls by at least 20 % and ΔBIC &lt; −10.</p>\n"
-       "<table><tr><th>effect</th><th>parameters</th><th>screening</th><th>NRMSE train</th><th>NRMSE held out</th><th>ΔBIC</th><th>kept</th></tr>\n";
+       "<table><tr><th>effect</th><th class='t'>parameters</th><th>screening</th><th>NRMSE train</th><th>NRMSE held out</th><th>ΔBIC</th><th>kept</th></tr>\n";
   for (const CandidateFit& c : d.candidates) {
-    o << "<tr" << (c.significant ? " class='sig'" : "") << "><td>" << escape_html(c.name()) << "</td><td>";
+    o << "<tr" << (c.significant ? " class='sig'" : "") << "><td>" << escape_html(c.name()) << "</td><td class='t'>";
     for (std::size_t e = 0; e < c.effects.size(); ++e) {
       if (!c.effects[e].sensor.empty()) o << escape_html(c.effects[e].sensor) << ": ";
       for (std::size_t k = 0; k < c.effects[e].params.size(); ++k)
-        o << escape_html(c.effects[e].params[k].name) << " " << num(c.values[e][k], 4) << " ";
+        o << "<span class='nw'>" << escape_html(c.effects[e].params[k].name) << " " << num(c.values[e][k], 4) << " "
+          << escape_html(c.effects[e].params[k].unit) << "</span>" << (k + 1 < c.effects[e].params.size() ? ", " : " ");
     }
     o << "</td><td>" << num(100.0 * std::max(0.0, c.screening), 3) << " %</td><td>" << num(c.nrmse_before, 4) << " → "
       << num(c.nrmse_after, 4) << "</td><td>" << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << "</td><td>"
-      << num(c.delta_bic, 4) << "</td><td>" << (c.significant ? "yes" : "no") << "</td></tr>\n";
+      << fixed(c.delta_bic, 1) << "</td><td>" << (c.significant ? "yes" : "no") << "</td></tr>\n";
   }
   o << "</table>\n<p><small>flexlink " << FLEXLINK_VERSION_STRING << ", run time " << num(d.run_time, 3) << " s.</small></p>\n</body></html>\n";
   return o.str();
