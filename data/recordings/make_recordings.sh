@@ -20,6 +20,8 @@ make nominal_open.yaml open_joint_compliance.csv 3 joint_compliance:stiffness=20
 make nominal_open.yaml open_stiffness_error.csv 3 stiffness_error:factor=0.95
 make nominal_open.yaml open_sensor_gain.csv 3 sensor_gain:sensor=hub_angle,gain=1.04
 make nominal_open.yaml open_coulomb_payload.csv 3 coulomb_friction:torque=0.002 payload_mass:mass=0.015
+# unmodelled_mode: a clean truth recording, diagnosed against nominal_open_3modes.yaml (3 of the 5 modes)
+make nominal_open.yaml open_unmodelled_mode.csv 4
 # closed loop: a digital PD moves the hub from 0 to 0.8 rad (the recorded torque is the PD's), 8 s at 500 Hz
 make nominal_closed.yaml closed_clean.csv 2
 make nominal_closed.yaml closed_coulomb_friction.csv 3 coulomb_friction:torque=0.004

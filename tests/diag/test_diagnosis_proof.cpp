@@ -69,6 +69,8 @@ INSTANTIATE_TEST_SUITE_P(
         ProofCase{"open_sensor_gain.csv", "nominal_open.yaml", {{"sensor_gain", "gain", 1.04}}},
         ProofCase{"open_coulomb_payload.csv", "nominal_open.yaml",
                   {{"coulomb_friction", "torque", 0.002}, {"payload_mass", "mass", 0.015}}},
+        // the concealed effect is the truth's 4th mode (36.8 Hz), which the 3-mode nominal leaves out
+        ProofCase{"open_unmodelled_mode.csv", "nominal_open_3modes.yaml", {{"unmodelled_mode", "", 0.0}}},
         ProofCase{"closed_clean.csv", "nominal_closed.yaml", {}},
         ProofCase{"closed_coulomb_friction.csv", "nominal_closed.yaml", {{"coulomb_friction", "torque", 0.004}}},
         ProofCase{"closed_actuator_lag.csv", "nominal_closed.yaml", {{"actuator_lag", "time_constant", 0.01}}},
