@@ -28,3 +28,4 @@ make nominal_closed.yaml closed_coulomb_friction.csv 3 coulomb_friction:torque=0
 make nominal_closed.yaml closed_actuator_lag.csv 3 actuator_lag:time_constant=0.01
 make nominal_closed.yaml closed_payload_mass.csv 3 payload_mass:mass=0.015
 make nominal_closed.yaml closed_stiffness_error.csv 3 stiffness_error:factor=0.95
+make nominal_closed.yaml closed_gravity.csv 3 gravity:tilt=0.003

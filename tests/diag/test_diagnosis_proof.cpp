@@ -75,7 +75,8 @@ INSTANTIATE_TEST_SUITE_P(
         ProofCase{"closed_coulomb_friction.csv", "nominal_closed.yaml", {{"coulomb_friction", "torque", 0.004}}},
         ProofCase{"closed_actuator_lag.csv", "nominal_closed.yaml", {{"actuator_lag", "time_constant", 0.01}}},
         ProofCase{"closed_payload_mass.csv", "nominal_closed.yaml", {{"payload_mass", "mass", 0.015}}},
-        ProofCase{"closed_stiffness_error.csv", "nominal_closed.yaml", {{"stiffness_error", "factor", 0.95}}}),
+        ProofCase{"closed_stiffness_error.csv", "nominal_closed.yaml", {{"stiffness_error", "factor", 0.95}}},
+        ProofCase{"closed_gravity.csv", "nominal_closed.yaml", {{"gravity", "tilt", 0.003}}}),
     [](const ::testing::TestParamInfo<ProofCase>& info) {
       std::string n = info.param.recording;
       return n.substr(0, n.size() - 4);
