@@ -120,11 +120,21 @@ struct Problem {
           lin->run(0, samples(), replayed.initial.theta, {}, {}, {}, out);
           return out;
         }
+        // multiple shooting: each segment from its least-squares start state under this model (the old
+        // estimate — measured θ, θ̇, deflections carried over — only when a segment has too few samples)
         std::vector<double> delta, delta_dot;
         for (const auto& [first, last] : segments) {
-          Scenario s = model;
-          segment_start(s, first);
-          lin->run(first, last, s.initial.theta, s.initial.theta_dot, delta, delta_dot, out, &delta, &delta_dot);
+          const Eigen::VectorXd x0 = lin->estimate_start(first, last, measured, state_weights(), state_window(first, last));
+          InitialSpec i;
+          if (x0.size() == 0) {
+            Scenario s = model;
+            segment_start(s, first);
+            i = s.initial;
+            i.delta = delta, i.delta_dot = delta_dot;
+          } else {
+            i = initial_from_state(x0);
+          }
+          lin->run(first, last, i.theta, i.theta_dot, i.delta, i.delta_dot, out, &delta, &delta_dot);
         }
         return out;
       }
@@ -134,16 +144,23 @@ struct Problem {
       return out;
     }
     std::vector<double> delta, delta_dot;  // the model's deflections at the end of the previous segment
-    for (const auto& [first, last] : segments) {
+    for (std::size_t g = 0; g < segments.size(); ++g) {
+      const auto [first, last] = segments[g];
       Scenario s = replay_scenario(model, *rec, ReplayMode::OpenLoop);
       s.simulate.duration = rec->t[last - 1] - rec->t[first];
       if (!(s.simulate.duration > 0.0)) continue;
       s.input.function = RecordedInput{rec, rec->t[first]};
       s.input.function_breakpoints.clear();
       for (std::size_t k = first + 1; k < last; ++k) s.input.function_breakpoints.push_back(rec->t[k] - rec->t[first]);
-      segment_start(s, first);
-      s.initial.delta = delta;
-      s.initial.delta_dot = delta_dot;
+      if (g < nominal_starts.size() && nominal_starts[g].size() > 0) {
+        // the nominal's least-squares start state (a nonlinear candidate cannot be superposed), fitted to
+        // the candidate's mode count
+        s.initial = initial_from_state(nominal_starts[g], s.arm.links.back().modes.count);
+      } else {
+        segment_start(s, first);
+        s.initial.delta = delta;
+        s.initial.delta_dot = delta_dot;
+      }
       const SimulationResult r = simulate(s);
       fill(r, first, last);
       delta.clear(), delta_dot.clear();
@@ -154,6 +171,54 @@ struct Problem {
       }
     }
     return out;
+  }
+
+  // Multiple shooting: the nominal's least-squares segment states, for the CVODE candidates.
+  std::vector<Eigen::VectorXd> nominal_starts;
+  // A nonlinear nominal gives its states through its linear part (Coulomb law, stiction, dead zone, backlash
+  // and stiffening left out): an estimate of the segment state only, the replays keep the whole model.
+  void set_nominal_starts(const Scenario& nominal) {
+    nominal_starts.clear();
+    Scenario linear = nominal;
+    linear.arm.geometric_stiffening = false;
+    linear.arm.inertia_approximation = InertiaApproximation::Exact;
+    for (JointSpec& j : linear.arm.joints) {
+      j.friction.coulomb = j.friction.stiction = 0.0;
+      j.actuator.dead_zone = j.actuator.backlash = 0.0;
+    }
+    const auto lin = detail::LinearReplay::make(replay_scenario(linear, *rec, ReplayMode::OpenLoop), *rec);
+    if (!lin) return;
+    for (const auto& [first, last] : segments)
+      nominal_starts.push_back(lin->estimate_start(first, last, measured, state_weights(), state_window(first, last)));
+  }
+  // The segment state is fitted on the segment's first training samples, a quarter of its length (start-up
+  // samples included, held-out ones never): long enough to observe the rigid motion and the first mode,
+  // short enough that what the model lacks (friction, say) has not yet bent the estimate — over the whole
+  // segment the missing physics would be absorbed into the start states.
+  std::vector<char> state_window(std::size_t first, std::size_t last) const {
+    std::vector<char> use(samples(), 0);
+    const std::size_t want = std::max<std::size_t>((last - first) / 4, 20);
+    for (std::size_t k = first, got = 0; k < last && got < want; ++k)
+      if (!heldout[k]) use[k] = 1, ++got;
+    return use;
+  }
+  std::vector<double> state_weights() const {  // the fit's 1/Var_c (training set)
+    std::vector<double> w;
+    for (std::size_t c = 0; c < channels.size(); ++c) w.push_back(1.0 / variance(c, 0));
+    return w;
+  }
+  // (θ, δ, θ̇, δ̇) of a one-link model as an InitialSpec with `modes` deflections (0: as many as x has).
+  static InitialSpec initial_from_state(const Eigen::VectorXd& x, int modes = 0) {
+    const int nq = static_cast<int>(x.size() / 2);
+    InitialSpec i;
+    i.theta = {x(0)};
+    i.theta_dot = {x(nq)};
+    const int ne = modes > 0 ? modes : nq - 1;
+    for (int j = 0; j < ne; ++j) {
+      i.delta.push_back(j < nq - 1 ? x(1 + j) : 0.0);
+      i.delta_dot.push_back(j < nq - 1 ? x(nq + 1 + j) : 0.0);
+    }
+    return i;
   }
 
   // Multiple shooting: the segment's initial state from the measurements at its start — joint angle and
@@ -642,6 +707,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     P.mode = mode;
     set_segments();
     variances();
+    P.set_nominal_starts(nominal);
     nominal_sim = P.run(nominal);
   }
   D.replay = mode;

@@ -1,5 +1,6 @@
 #include "linear_replay.hpp"
 
+#include <Eigen/QR>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <random>
@@ -157,7 +158,7 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
           if (!have_acc) {
             if (motor_ >= 0) up(0) = k_spring_ * (x(motor_) - P.joint_angle(0, q));
             else if (lag_ >= 0) up(0) = x(lag_);
-            else up(0) = k == first ? 0.0 : command(kk - 1 - delay_samples_);
+            else up(0) = command(kk - 1 - delay_samples_);  // the left limit (0 before the recording)
             P.forward_dynamics(q, qd, up, qdd);
             have_acc = true;
           }
@@ -190,6 +191,59 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   }
   if (delta_end) delta_end->assign(x.data() + 1, x.data() + nq);
   if (delta_dot_end) delta_dot_end->assign(x.data() + nq + 1, x.data() + 2 * nq);
+}
+
+Eigen::VectorXd LinearReplay::estimate_start(std::size_t first, std::size_t last,
+                                             const std::vector<std::vector<double>>& measured,
+                                             const std::vector<double>& weights, const std::vector<char>& use) const {
+  const int nq = nq_, n = 2 * nq;
+  const std::size_t channels = measured.size();
+  std::vector<std::size_t> rows;
+  for (std::size_t k = first; k < last; ++k)
+    if (use[k]) rows.push_back(k);
+  std::vector<std::vector<double>> y0(channels, std::vector<double>(last, 0.0));
+  auto run_state = [&](const Eigen::VectorXd& x, std::vector<std::vector<double>>& out) {
+    const std::vector<double> th{x(0)}, thd{x(nq)};
+    const std::vector<double> d(x.data() + 1, x.data() + nq), dd(x.data() + nq + 1, x.data() + n);
+    run(first, last, th, thd, d, dd, out);
+  };
+  // Gauss-Newton from rest, two steps, with central-difference columns: the accelerometer row has velocity
+  // products (θ̇², θ̇δ̇), so the replay is quadratic, not affine, in x0 — central differences are exact for a
+  // quadratic at any step, and two steps leave the products' effect on the estimate negligible
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  std::vector<std::vector<double>> yp = y0, ym = y0;
+  for (int iteration = 0; iteration < 2; ++iteration) {
+    run_state(x, y0);
+    std::vector<std::pair<std::size_t, std::size_t>> used;  // (channel, sample) with a finite measurement
+    for (std::size_t c = 0; c < channels; ++c)
+      for (std::size_t k : rows)
+        if (std::isfinite(measured[c][k]) && std::isfinite(y0[c][k])) used.emplace_back(c, k);
+    if (used.size() < static_cast<std::size_t>(2 * n)) return {};
+    Eigen::MatrixXd A(used.size(), n);
+    Eigen::VectorXd b(used.size());
+    for (std::size_t r = 0; r < used.size(); ++r) {
+      const auto [c, k] = used[r];
+      b(static_cast<Eigen::Index>(r)) = std::sqrt(weights[c]) * (measured[c][k] - y0[c][k]);
+    }
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-4;
+      run_state(x + h * Eigen::VectorXd::Unit(n, j), yp);
+      run_state(x - h * Eigen::VectorXd::Unit(n, j), ym);
+      for (std::size_t r = 0; r < used.size(); ++r) {
+        const auto [c, k] = used[r];
+        A(static_cast<Eigen::Index>(r), j) = std::sqrt(weights[c]) * (yp[c][k] - ym[c][k]) / (2.0 * h);
+      }
+    }
+    // column-scaled (a unit δ̇ moves the accelerometer 1e8 times more than a unit θ moves the encoder) and
+    // solved by an orthogonal decomposition, not the normal equations: the rigid rate and the slow modes'
+    // rates are nearly collinear over a segment, and squaring that condition number loses the state
+    const Eigen::VectorXd scale = A.colwise().norm().transpose().cwiseMax(1e-300).cwiseInverse();
+    const Eigen::MatrixXd As = A * scale.asDiagonal();
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> qr(As);
+    qr.setThreshold(1e-12);
+    x += scale.asDiagonal() * qr.solve(b);
+  }
+  return x;
 }
 
 }  // namespace flexlink::detail

@@ -31,6 +31,16 @@ class LinearReplay {
            const std::vector<double>& delta0, const std::vector<double>& delta_dot0, std::vector<std::vector<double>>& out,
            std::vector<double>* delta_end = nullptr, std::vector<double>* delta_dot_end = nullptr) const;
 
+  //! The start state x0 = (θ, δ, θ̇, δ̇) at sample `first` that minimises Σ_c w_c Σ_k (y_ck − ŷ_ck(x0))² over the
+  //! samples k in [first, last) with use[k] (and finite measurements) — multiple shooting's segment states,
+  //! eliminated by least squares for every model (variable projection). The replay is affine in x0 but for
+  //! the accelerometer's velocity products: two Gauss-Newton steps from rest, central-difference columns,
+  //! column-scaled, by a complete orthogonal decomposition (directions below 1e-12 of the largest left
+  //! alone). Empty when there are fewer rows than twice the unknowns.
+  Eigen::VectorXd estimate_start(std::size_t first, std::size_t last, const std::vector<std::vector<double>>& measured,
+                                 const std::vector<double>& weights, const std::vector<char>& use) const;
+  int dofs() const { return nq_; }
+
  private:
   LinearReplay() = default;
   Scenario model_;

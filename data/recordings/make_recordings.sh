@@ -22,6 +22,10 @@ make nominal_open.yaml open_sensor_gain.csv 3 sensor_gain:sensor=hub_angle,gain=
 make nominal_open.yaml open_coulomb_payload.csv 3 coulomb_friction:torque=0.002 payload_mass:mass=0.015
 # unmodelled_mode: a clean truth recording, diagnosed against nominal_open_3modes.yaml (3 of the 5 modes)
 make nominal_open.yaml open_unmodelled_mode.csv 4
+# multiple shooting: torque pulses that leave the hub coasting (drift_input.csv, checked in: four 0.3 s
+# pulses of 0.1, -0.06, 0.08, -0.1 N m starting at 0.5, 3, 5.5, 8 s, with 15 ms linear ramps; 10 s at 500 Hz)
+make nominal_drift.yaml drift_clean.csv 7
+make nominal_drift.yaml drift_coulomb_friction.csv 6 coulomb_friction:torque=0.002
 # closed loop: a digital PD moves the hub from 0 to 0.8 rad (the recorded torque is the PD's), 8 s at 500 Hz
 make nominal_closed.yaml closed_clean.csv 2
 make nominal_closed.yaml closed_coulomb_friction.csv 3 coulomb_friction:torque=0.004

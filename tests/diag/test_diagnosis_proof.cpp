@@ -82,3 +82,39 @@ INSTANTIATE_TEST_SUITE_P(
       return n.substr(0, n.size() - 4);
     });
 }  // namespace
+
+// ---- multiple shooting (issue #6 item 5) -------------------------------------------------------------------
+// Torque pulses leave the hub coasting (drift_input.csv), so what the frictionless nominal lacks accumulates in
+// the open-loop replay. With the switch threshold lowered to 0.3 (the recording's open-loop joint-angle NRMSE is
+// 0.50; the default 1.0 is for replays that have left the recording altogether) the diagnosis switches to
+// multiple shooting by itself, says why, and still names the Coulomb friction (0.002 N m, found 0.00178) with a
+// held-out NRMSE cut by at least 30 % (0.456 -> 0.195).
+TEST(MultipleShootingProof, SwitchesWhenTheReplayDriftsAndNamesTheFriction) {
+  const Scenario nominal = load_scenario(kDir + "nominal_drift.yaml");
+  const Recording rec = load_recording(kDir + "drift_coulomb_friction.csv", nominal);
+  DiagnosisOptions o;
+  o.divergence_nrmse = 0.3;
+  const Diagnosis d = diagnose(nominal, rec, o);
+  EXPECT_EQ(d.replay, ReplayMode::MultipleShooting);
+  EXPECT_NE(d.replay_reason.find("drifted"), std::string::npos) << d.replay_reason;
+  ASSERT_FALSE(d.selected.empty()) << d.verdict;
+  const CandidateFit& top = d.selected[0];
+  ASSERT_EQ(top.effects.size(), 1u) << d.verdict;
+  EXPECT_EQ(top.effects[0].name(), "coulomb_friction") << d.verdict;
+  EXPECT_NEAR(top.values[0][0], 0.002, 0.25 * 0.002);
+  EXPECT_LE(top.heldout_after, 0.7 * top.heldout_before);
+}
+
+// The clean coasting recording replayed in segments: nothing missing, and the segments' least-squares start
+// states keep the hub angle on the recording (NRMSE below 2e-3, measured 3.9e-4 — the earlier estimate, θ and
+// θ̇ from 15 encoder samples with the deflections carried over, gave 0.60: its momentum was inconsistent).
+TEST(MultipleShootingProof, CleanRecordingStaysOnTheMeasurement) {
+  const Scenario nominal = load_scenario(kDir + "nominal_drift.yaml");
+  const Recording rec = load_recording(kDir + "drift_clean.csv", nominal);
+  DiagnosisOptions o;
+  o.replay = ReplayMode::MultipleShooting;
+  const Diagnosis d = diagnose(nominal, rec, o);
+  EXPECT_EQ(d.verdict, "nothing missing");
+  ASSERT_EQ(d.channels[0], "hub_angle");
+  EXPECT_LT(d.channel_nrmse_before[0], 2e-3);
+}

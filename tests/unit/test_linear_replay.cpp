@@ -141,3 +141,43 @@ TEST(LinearReplay, ClosedLoopPdEqualsCvode) {
     EXPECT_LT(worst, 1e-6 * (hi - lo)) << names[c];
   }
 }
+
+// Multiple shooting's segment state: on noise-free data of the model itself (the rough torque, from rest), the
+// least-squares start state at sample 500 from the segment's first 125 samples is the state the replay from
+// rest passes through (δ, δ̇ to 1e-7 of their size), and replaying the segment from it reproduces every
+// channel to 1e-7 of its range — the accelerometer's velocity products included (two Gauss-Newton steps).
+TEST(LinearReplay, SegmentStartStateByLeastSquares) {
+  const Scenario s = arm_with([](Scenario& sc) { sc.sensors.pop_back(); });  // hub, strain, acc
+  const Recording rec = recording(s);
+  const auto lin = detail::LinearReplay::make(s, rec);
+  ASSERT_TRUE(lin);
+  const std::size_t N = rec.samples(), first = 500, C = 3;
+  std::vector<std::vector<double>> truth(C, std::vector<double>(N)), seg = truth;
+  std::vector<double> d_true, dd_true;
+  lin->run(0, N, {0.0}, {}, {}, {}, truth);
+  lin->run(0, first + 1, {0.0}, {}, {}, {}, seg, &d_true, &dd_true);
+  std::vector<char> use(N, 0);
+  for (std::size_t k = first; k < first + 125; ++k) use[k] = 1;
+  std::vector<double> w;
+  for (std::size_t c = 0; c < C; ++c) {
+    double m = 0, v = 0;
+    for (double x : truth[c]) m += x / N;
+    for (double x : truth[c]) v += (x - m) * (x - m);
+    w.push_back(1.0 / v);
+  }
+  const Eigen::VectorXd x0 = lin->estimate_start(first, N, truth, w, use);
+  const int nq = lin->dofs();
+  ASSERT_EQ(x0.size(), 2 * nq);
+  for (int i = 1; i < nq; ++i) {
+    EXPECT_NEAR(x0(i), d_true[i - 1], 1e-7 * std::abs(d_true[i - 1]) + 1e-15) << "delta " << i;
+    EXPECT_NEAR(x0(nq + i), dd_true[i - 1], 1e-7 * std::abs(dd_true[i - 1]) + 1e-13) << "delta_dot " << i;
+  }
+  const std::vector<double> d(x0.data() + 1, x0.data() + nq), dd(x0.data() + nq + 1, x0.data() + 2 * nq);
+  lin->run(first, N, {x0(0)}, {x0(nq)}, d, dd, seg);
+  for (std::size_t c = 0; c < C; ++c) {
+    double lo = 1e300, hi = -1e300, worst = 0.0;
+    for (std::size_t k = first + 1; k < N; ++k)
+      lo = std::min(lo, truth[c][k]), hi = std::max(hi, truth[c][k]), worst = std::max(worst, std::abs(seg[c][k] - truth[c][k]));
+    EXPECT_LT(worst, 1e-7 * (hi - lo)) << rec.channel_names[c];
+  }
+}
