@@ -89,25 +89,28 @@ struct Problem {
 
   std::size_t samples() const { return rec->t.size(); }
 
+  // A simulation started at sample `first` into out[c][first..last).
+  void fill_into(const SimulationResult& r, std::size_t first, std::size_t last, Channels& out) const {
+    const double dt = rec->sample_period;
+    const std::vector<double>& ts = r.table.column("t");
+    for (std::size_t c = 0; c < channels.size(); ++c) {
+      const std::vector<double>& v = r.table.column(channels[c]);
+      for (std::size_t k = first; k < last; ++k) {
+        // simulation time of sample k; uniform recordings hit the output grid exactly
+        const double tk = rec->t[k] - rec->t[first];
+        const double pos = tk / dt;
+        const std::size_t i = std::min(static_cast<std::size_t>(std::floor(pos + 1e-9)), ts.size() - 1);
+        const double f = std::clamp(pos - static_cast<double>(i), 0.0, 1.0);
+        out[c][k] = (i + 1 < v.size() && f > 1e-9) ? v[i] + f * (v[i + 1] - v[i]) : v[i];
+      }
+    }
+  }
+
   // The model's channels at every recording sample.
   Channels run(const Scenario& model) {
     ++replays;
     Channels out(channels.size(), std::vector<double>(samples(), kNaN));
-    const double dt = rec->sample_period;
-    auto fill = [&](const SimulationResult& r, std::size_t first, std::size_t last) {
-      const std::vector<double>& ts = r.table.column("t");
-      for (std::size_t c = 0; c < channels.size(); ++c) {
-        const std::vector<double>& v = r.table.column(channels[c]);
-        for (std::size_t k = first; k < last; ++k) {
-          // simulation time of sample k; uniform recordings hit the output grid exactly
-          const double tk = rec->t[k] - rec->t[first];
-          const double pos = tk / dt;
-          const std::size_t i = std::min(static_cast<std::size_t>(std::floor(pos + 1e-9)), ts.size() - 1);
-          const double f = std::clamp(pos - static_cast<double>(i), 0.0, 1.0);
-          out[c][k] = (i + 1 < v.size() && f > 1e-9) ? v[i] + f * (v[i + 1] - v[i]) : v[i];
-        }
-      }
-    };
+    auto fill = [&](const SimulationResult& r, std::size_t first, std::size_t last) { fill_into(r, first, last, out); };
     if (fast) {
       const Scenario replayed = replay_scenario(model, *rec, mode == ReplayMode::ClosedLoop ? mode : ReplayMode::OpenLoop);
       if (const auto lin = detail::LinearReplay::make(replayed, *rec)) {
@@ -153,9 +156,26 @@ struct Problem {
       s.input.function_breakpoints.clear();
       for (std::size_t k = first + 1; k < last; ++k) s.input.function_breakpoints.push_back(rec->t[k] - rec->t[first]);
       if (g < nominal_starts.size() && nominal_starts[g].size() > 0) {
-        // the nominal's least-squares start state (a nonlinear candidate cannot be superposed), fitted to
-        // the candidate's mode count
-        s.initial = initial_from_state(nominal_starts[g], s.arm.links.back().modes.count);
+        // the nominal's least-squares start state (a nonlinear candidate cannot be superposed), corrected by
+        // one simplified Gauss-Newton step with the candidate's own replay of the state window
+        Eigen::VectorXd x = nominal_starts[g];
+        const detail::StartCorrector& corr = correctors[g];
+        if (corr.step.cols() > 0 && corr.window_end > first + 1) {
+          Scenario w = s;
+          w.initial = initial_from_state(x, s.arm.links.back().modes.count);
+          w.simulate.duration = rec->t[corr.window_end - 1] - rec->t[first];
+          Channels win(channels.size(), std::vector<double>(samples(), kNaN));
+          fill_into(simulate(w), first, corr.window_end, win);
+          Eigen::VectorXd r(static_cast<Eigen::Index>(corr.rows.size()));
+          bool finite = true;
+          for (std::size_t i = 0; i < corr.rows.size(); ++i) {
+            const auto [c, k] = corr.rows[i];
+            r(static_cast<Eigen::Index>(i)) = corr.sqrt_weight[i] * (measured[c][k] - win[c][k]);
+            finite = finite && std::isfinite(r(static_cast<Eigen::Index>(i)));
+          }
+          if (finite) x += corr.step * r;
+        }
+        s.initial = initial_from_state(x, s.arm.links.back().modes.count);
       } else {
         segment_start(s, first);
         s.initial.delta = delta;
@@ -175,10 +195,12 @@ struct Problem {
 
   // Multiple shooting: the nominal's least-squares segment states, for the CVODE candidates.
   std::vector<Eigen::VectorXd> nominal_starts;
+  std::vector<detail::StartCorrector> correctors;  // per segment, from the nominal's estimate
   // A nonlinear nominal gives its states through its linear part (Coulomb law, stiction, dead zone, backlash
   // and stiffening left out): an estimate of the segment state only, the replays keep the whole model.
   void set_nominal_starts(const Scenario& nominal) {
     nominal_starts.clear();
+    correctors.clear();
     Scenario linear = nominal;
     linear.arm.geometric_stiffening = false;
     linear.arm.inertia_approximation = InertiaApproximation::Exact;
@@ -188,8 +210,12 @@ struct Problem {
     }
     const auto lin = detail::LinearReplay::make(replay_scenario(linear, *rec, ReplayMode::OpenLoop), *rec);
     if (!lin) return;
-    for (const auto& [first, last] : segments)
-      nominal_starts.push_back(lin->estimate_start(first, last, measured, state_weights(), state_window(first, last)));
+    correctors.resize(segments.size());
+    for (std::size_t g = 0; g < segments.size(); ++g) {
+      const auto [first, last] = segments[g];
+      nominal_starts.push_back(
+          lin->estimate_start(first, last, measured, state_weights(), state_window(first, last), &correctors[g]));
+    }
   }
   // The segment state is fitted on the segment's first training samples, a quarter of its length (start-up
   // samples included, held-out ones never): long enough to observe the rigid motion and the first mode,

@@ -195,7 +195,8 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
 
 Eigen::VectorXd LinearReplay::estimate_start(std::size_t first, std::size_t last,
                                              const std::vector<std::vector<double>>& measured,
-                                             const std::vector<double>& weights, const std::vector<char>& use) const {
+                                             const std::vector<double>& weights, const std::vector<char>& use,
+                                             StartCorrector* corrector) const {
   const int nq = nq_, n = 2 * nq;
   const std::size_t channels = measured.size();
   std::vector<std::size_t> rows;
@@ -242,6 +243,14 @@ Eigen::VectorXd LinearReplay::estimate_start(std::size_t first, std::size_t last
     Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> qr(As);
     qr.setThreshold(1e-12);
     x += scale.asDiagonal() * qr.solve(b);
+    if (corrector && iteration == 1) {
+      corrector->rows = used;
+      corrector->sqrt_weight.clear();
+      for (const auto& [c, k] : used) corrector->sqrt_weight.push_back(std::sqrt(weights[c]));
+      corrector->step = scale.asDiagonal() * qr.pseudoInverse();
+      corrector->window_end = used.empty() ? first : 0;
+      for (const auto& ck : used) corrector->window_end = std::max(corrector->window_end, ck.second + 1);
+    }
   }
   return x;
 }

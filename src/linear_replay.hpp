@@ -15,6 +15,17 @@
 
 namespace flexlink::detail {
 
+//! The last Gauss-Newton step of LinearReplay::estimate_start kept for another model of the same arm: a
+//! nonlinear candidate replayed by CVODE corrects the linear model's start state x by x += step·r, r the
+//! weighted residual √w_c (y − ŷ) of its own replay on `rows` (a simplified Newton step: the linear model's
+//! Jacobian, the candidate's residual) — so the start state does not absorb the physics being fitted.
+struct StartCorrector {
+  std::vector<std::pair<std::size_t, std::size_t>> rows;  //!< (channel, sample)
+  std::vector<double> sqrt_weight;                         //!< per row
+  Eigen::MatrixXd step;                                    //!< 2·dofs × rows, the scaled pseudo-inverse
+  std::size_t window_end = 0;                              //!< one past the last sample of `rows`
+};
+
 class LinearReplay {
  public:
   //! nullptr when the model is not linear (Coulomb/stiction friction, dead zone, backlash, gravity,
@@ -38,7 +49,8 @@ class LinearReplay {
   //! column-scaled, by a complete orthogonal decomposition (directions below 1e-12 of the largest left
   //! alone). Empty when there are fewer rows than twice the unknowns.
   Eigen::VectorXd estimate_start(std::size_t first, std::size_t last, const std::vector<std::vector<double>>& measured,
-                                 const std::vector<double>& weights, const std::vector<char>& use) const;
+                                 const std::vector<double>& weights, const std::vector<char>& use,
+                                 struct StartCorrector* corrector = nullptr) const;
   int dofs() const { return nq_; }
 
  private:

@@ -19,6 +19,7 @@ make nominal_open.yaml open_actuator_lag.csv 3 actuator_lag:time_constant=0.01
 make nominal_open.yaml open_joint_compliance.csv 3 joint_compliance:stiffness=20
 make nominal_open.yaml open_stiffness_error.csv 3 stiffness_error:factor=0.95
 make nominal_open.yaml open_sensor_gain.csv 3 sensor_gain:sensor=hub_angle,gain=1.04
+make nominal_open.yaml open_gravity.csv 3 gravity:tilt=0.003
 make nominal_open.yaml open_coulomb_payload.csv 3 coulomb_friction:torque=0.002 payload_mass:mass=0.015
 # unmodelled_mode: a clean truth recording, diagnosed against nominal_open_3modes.yaml (3 of the 5 modes)
 make nominal_open.yaml open_unmodelled_mode.csv 4

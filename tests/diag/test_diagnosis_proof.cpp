@@ -67,6 +67,8 @@ INSTANTIATE_TEST_SUITE_P(
         ProofCase{"open_joint_compliance.csv", "nominal_open.yaml", {{"joint_compliance", "stiffness", 20.0}}},
         ProofCase{"open_stiffness_error.csv", "nominal_open.yaml", {{"stiffness_error", "factor", 0.95}}},
         ProofCase{"open_sensor_gain.csv", "nominal_open.yaml", {{"sensor_gain", "gain", 1.04}}},
+        // the tilt makes the open-loop replay drift: diagnosed by multiple shooting (chosen by itself)
+        ProofCase{"open_gravity.csv", "nominal_open.yaml", {{"gravity", "tilt", 0.003}}},
         ProofCase{"open_coulomb_payload.csv", "nominal_open.yaml",
                   {{"coulomb_friction", "torque", 0.002}, {"payload_mass", "mass", 0.015}}},
         // the concealed effect is the truth's 4th mode (36.8 Hz), which the 3-mode nominal leaves out
@@ -87,8 +89,8 @@ INSTANTIATE_TEST_SUITE_P(
 // Torque pulses leave the hub coasting (drift_input.csv), so what the frictionless nominal lacks accumulates in
 // the open-loop replay. With the switch threshold lowered to 0.3 (the recording's open-loop joint-angle NRMSE is
 // 0.50; the default 1.0 is for replays that have left the recording altogether) the diagnosis switches to
-// multiple shooting by itself, says why, and still names the Coulomb friction (0.002 N m, found 0.00178) with a
-// held-out NRMSE cut by at least 30 % (0.456 -> 0.195).
+// multiple shooting by itself, says why, and still names the Coulomb friction (0.002 N m, found 0.00197) with a
+// held-out NRMSE cut by at least 30 % (0.456 -> 0.189).
 TEST(MultipleShootingProof, SwitchesWhenTheReplayDriftsAndNamesTheFriction) {
   const Scenario nominal = load_scenario(kDir + "nominal_drift.yaml");
   const Recording rec = load_recording(kDir + "drift_coulomb_friction.csv", nominal);
