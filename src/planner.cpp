@@ -264,9 +264,8 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
     }
     r.level = r.peak_torque;
     r.rigid_minimum = rigid_minimum_time(H(0, 0), disp, r.peak_torque);
-    const double profile_end = wiener->breakpoints().end()[-2];
     o << "Planned a Wiener-feedforward motion of " << disp << " rad for '" << scenario.name
-      << "' (seed 002 (16)-(18)): the quasi-parabolic tip profile ends at " << profile_end
+      << "' (seed 002 (16)-(18)): the quasi-parabolic tip profile ends at " << wiener->profile_end()
       << " s, the motor reference settles (1e-9) by " << r.duration << " s. Tracked by the scenario's joint PD on its full model ("
       << plant->basis(0).size() << " " << to_string(scenario.arm.links[0].modes.basis) << " modes) the motor needs at most "
       << r.peak_torque << " N m; the tip follows the realisable reference within " << r.tip_error * 1e3

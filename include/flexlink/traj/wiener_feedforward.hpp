@@ -107,6 +107,8 @@ class WienerMotorPlan : public TorquePlan {
   double tip_reference(double t) const;
   //! P_p(t) − P_p(0), the desired (not realisable) profile.
   double profile(double t) const;
+  //! The end of the profile P_p [s] (the plan lasts the filters' tail longer).
+  double profile_end() const { return motor_rate_.input().end(); }
   const WienerFeedforward& feedforward() const { return ff_; }
 
  private:
