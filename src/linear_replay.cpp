@@ -202,6 +202,8 @@ Eigen::VectorXd LinearReplay::estimate_start(std::size_t first, std::size_t last
   std::vector<std::size_t> rows;
   for (std::size_t k = first; k < last; ++k)
     if (use[k]) rows.push_back(k);
+  if (rows.empty()) return {};
+  last = rows.back() + 1;  // the runs need to reach the last used sample only
   std::vector<std::vector<double>> y0(channels, std::vector<double>(last, 0.0));
   auto run_state = [&](const Eigen::VectorXd& x, std::vector<std::vector<double>>& out) {
     const std::vector<double> th{x(0)}, thd{x(nq)};
