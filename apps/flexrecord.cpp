@@ -7,16 +7,18 @@
 
 #include "app_main.hpp"
 #include "flexlink/ident/truth_plant.hpp"
+#include "flexlink/ident/truth_two_link.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/sim/simulate.hpp"
 
 static const char* kUsage =
     "usage: flexrecord SCENARIO.yaml [--effect NAME:param=value,...]... [--seed N] [--duration S] [--rate HZ]\n"
     "                  [--no-noise] [--true-rate] [--elements N] [--truth FILE] [--quiet] [-o REC.csv]\n"
-    "Records the scenario on the truth plant: a geometrically nonlinear Hermite-element link (24 elements,\n"
-    "independent of the modal models), the scenario's own friction, damping, payload and gravity, its input\n"
-    "(sampled at the output rate, zero-order hold) or its joint PD acting on the measured encoder, and the\n"
-    "effects given. Writes t, the input column (input.column, else tau1: the command), one column per sensor.\n"
+    "Records the scenario on the truth plant: geometrically nonlinear Hermite-element links (one or two, 24\n"
+    "elements each, independent of the modal models), the scenario's own friction, damping, payload and\n"
+    "gravity, its input (sampled at the output rate, zero-order hold) or its joint PD acting on the measured\n"
+    "encoder, and the effects given. Writes t, the input column(s) (input.column, else tau1[, tau2]: the\n"
+    "command), one column per sensor. On two links the joint effects act on joint 1, time_delay on both.\n"
     "Effects (first parameter required; defaults in brackets):\n"
     "  coulomb_friction:torque=N_M[,velocity=0.01]    F_c tanh(rate/velocity) on the joint (motor) rate\n"
     "  viscous_friction:coefficient=N_M_S\n"
@@ -60,6 +62,13 @@ std::string fmt(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", x);
   return buf;
+}
+
+// "8" or "8, 1": one value per joint
+std::string list(const std::vector<double>& v) {
+  std::string s;
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i]);
+  return s;
 }
 
 // "coulomb_friction (torque 0.02, velocity 0.01)" for each effect set
@@ -146,13 +155,27 @@ int main(int argc, char** argv) {
     flexlink::write_csv(rec.table, out);
     if (quiet) return 0;
 
-    const flexlink::TruthPlant plant(scenario.arm, fx, opt);
-    const auto w = plant.free_frequencies(3);
+    const bool two = scenario.arm.links.size() == 2;
+    std::vector<double> w;
+    int elements = 0;
+    double cutoff = 0.0;
+    if (two) {
+      const flexlink::TwoLinkTruthPlant plant(scenario.arm, fx, opt);
+      w = plant.free_frequencies(3);
+      elements = plant.elements(0);
+      cutoff = plant.high_mode_cutoff();
+    } else {
+      const flexlink::TruthPlant plant(scenario.arm, fx, opt);
+      w = plant.free_frequencies(3);
+      elements = plant.elements();
+      cutoff = plant.high_mode_cutoff();
+    }
     std::ostringstream o;
-    o << "Recorded '" << scenario.name << "' on the truth plant: " << plant.elements()
-      << " Hermite elements, geometrically nonlinear (free-hub modes";
+    o << "Recorded '" << scenario.name << "' on the truth plant: " << (two ? "two links of " : "") << elements
+      << " Hermite elements" << (two ? " each" : "") << ", geometrically nonlinear (" << (two ? "free-joint" : "free-hub")
+      << " modes";
     for (std::size_t j = 0; j < w.size(); ++j) o << (j ? ", " : " ") << fmt(w[j] / (2.0 * M_PI));
-    o << " Hz; modes above " << fmt(plant.high_mode_cutoff() / (2.0 * M_PI)) << " Hz damped). Effects: " << describe(fx)
+    o << " Hz; modes above " << fmt(cutoff / (2.0 * M_PI)) << " Hz damped). Effects: " << describe(fx)
       << ". Noise: " << (noise ? "kind defaults" : "off") << (fx.noise.empty() ? "" : " (and as set)") << ", seed "
       << opt.seed << ". Input: ";
     const bool pd = scenario.controller.kind == flexlink::ControllerKind::JointPd;
@@ -163,8 +186,8 @@ int main(int argc, char** argv) {
     else
       o << "the scenario's open-loop torque";
     if (pd)
-      o << "; joint PD on the measured encoder" << (opt.rate_from_encoder ? "" : " and the true rate") << " (kp " << fmt(scenario.controller.kp.at(0)) << ", kd "
-        << fmt(scenario.controller.kd.at(0)) << ", "
+      o << "; joint PD on the measured encoder" << (opt.rate_from_encoder ? "" : " and the true rate") << " (kp "
+        << list(scenario.controller.kp) << ", kd " << list(scenario.controller.kd) << ", "
         << (scenario.controller.rate > 0.0 ? "sampled at " + fmt(scenario.controller.rate) + " Hz" : "sampled at the output rate")
         << ")";
     const double rate = opt.output_rate > 0.0 ? opt.output_rate : scenario.simulate.output_rate;

@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <exception>
@@ -19,6 +20,7 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
+#include "flexlink/ident/truth_two_link.hpp"
 #include "flexlink/model/plant.hpp"
 #include "flexlink/sim/input_signal.hpp"
 #include "flexlink/sim/simulate.hpp"
@@ -656,16 +658,127 @@ double soft_ramp_integral(double z, double eps) {
   return 0.25 * z * z + 0.25 * (z * std::sqrt(z * z + eps * eps) + eps * eps * std::asinh(z / eps));
 }
 
-// Everything the right-hand side needs.
+// The mechanics record_truth() drives: the one-link TruthPlant or the TwoLinkTruthPlant, behind one interface
+// (joints j and links i 0-based; q the plant's configuration, θ_j at theta_index(j)).
+struct TruthModel {
+  virtual ~TruthModel() = default;
+  virtual int dofs() const = 0;
+  virtual int joints() const = 0;
+  virtual int theta_index(int joint) const = 0;
+  //! Index of node `node` (1…N)'s deflection w in q for link i (its slope follows).
+  virtual int node_index(int link, int node) const = 0;
+  virtual const std::vector<double>& nodes(int link) const = 0;
+  virtual int tip_index(int link) const = 0;
+  virtual double length(int link) const = 0;
+  //! q̈ under the joint torques tau[0…joints) (friction included by the caller).
+  virtual void accelerations(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                             const double* tau, Eigen::Ref<Eigen::VectorXd> qdd) const = 0;
+  virtual double kinetic_energy(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const = 0;
+  virtual double potential_energy(const Eigen::VectorXd& q) const = 0;
+  //! ȧᵀDȧ, the power of the links' damping.
+  virtual double dissipation(const Eigen::Ref<const Eigen::VectorXd>& qd) const = 0;
+  virtual double curvature(int link, double x, const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
+  virtual double tip_acceleration(int link, const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                  const Eigen::Ref<const Eigen::VectorXd>& qdd) const = 0;
+  virtual Eigen::Vector2d tip_position(int link, const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
+  //! For the drive defaults of joint 1: its hub inertia, the inertia it moves (hub excluded), the first
+  //! clamped frequency.
+  virtual double hub_inertia() const = 0;
+  virtual double link_inertia() const = 0;
+  virtual double first_clamped_frequency() const = 0;
+};
+
+struct OneLinkModel final : TruthModel {
+  const TruthPlant& p;
+  explicit OneLinkModel(const TruthPlant& plant) : p(plant) {}
+  int dofs() const override { return p.dofs(); }
+  int joints() const override { return 1; }
+  int theta_index(int) const override { return 0; }
+  int node_index(int, int node) const override { return 2 * node - 1; }
+  const std::vector<double>& nodes(int) const override { return p.nodes(); }
+  int tip_index(int) const override { return p.tip_index(); }
+  double length(int) const override { return p.length(); }
+  void accelerations(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const double* tau, Eigen::Ref<Eigen::VectorXd> qdd) const override {
+    p.accelerations(q, qd, tau[0], qdd);
+  }
+  double kinetic_energy(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const override { return p.kinetic_energy(q, qd); }
+  double potential_energy(const Eigen::VectorXd& q) const override { return p.potential_energy(q); }
+  double dissipation(const Eigen::Ref<const Eigen::VectorXd>& qd) const override {
+    const int na = p.dofs() - 1;
+    return qd.tail(na).dot(p.damping().bottomRightCorner(na, na) * qd.tail(na));
+  }
+  double curvature(int, double x, const Eigen::Ref<const Eigen::VectorXd>& q) const override { return p.deflection(x, q, 2); }
+  double tip_acceleration(int, const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                          const Eigen::Ref<const Eigen::VectorXd>& qdd) const override {
+    return p.tip_normal_acceleration(q, qd, qdd);
+  }
+  Eigen::Vector2d tip_position(int, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    return p.point_position(p.length(), q);
+  }
+  double hub_inertia() const override { return p.hub_inertia(); }
+  double link_inertia() const override { return p.link_inertia(); }
+  double first_clamped_frequency() const override { return p.clamped_frequencies(1).at(0); }
+};
+
+struct TwoLinkModel final : TruthModel {
+  const TwoLinkTruthPlant& p;
+  explicit TwoLinkModel(const TwoLinkTruthPlant& plant) : p(plant) {}
+  int dofs() const override { return p.dofs(); }
+  int joints() const override { return 2; }
+  int theta_index(int joint) const override { return p.theta_index(joint); }
+  int node_index(int link, int node) const override { return p.theta_index(link) + 2 * node - 1; }
+  const std::vector<double>& nodes(int link) const override { return p.nodes(link); }
+  int tip_index(int link) const override { return p.tip_index(link); }
+  double length(int link) const override { return p.length(link); }
+  void accelerations(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                     const double* tau, Eigen::Ref<Eigen::VectorXd> qdd) const override {
+    p.accelerations(q, qd, Eigen::Vector2d(tau[0], tau[1]), qdd);
+  }
+  double kinetic_energy(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const override { return p.kinetic_energy(q, qd); }
+  double potential_energy(const Eigen::VectorXd& q) const override { return p.potential_energy(q); }
+  double dissipation(const Eigen::Ref<const Eigen::VectorXd>& qd) const override { return qd.dot(p.damping() * qd); }
+  double curvature(int link, double x, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    return p.deflection(link, x, q, 2);
+  }
+  double tip_acceleration(int link, const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+                          const Eigen::Ref<const Eigen::VectorXd>& qdd) const override {
+    return p.tip_normal_acceleration(link, q, qd, qdd);
+  }
+  Eigen::Vector2d tip_position(int link, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    return p.point_position(link, p.length(link), q);
+  }
+  double hub_inertia() const override { return p.hub_inertia(0); }
+  double link_inertia() const override { return p.arm_inertia(); }
+  double first_clamped_frequency() const override { return p.clamped_frequencies(1).at(0); }
+};
+
+constexpr int kMaxJoints = 2;
+using JointValues = std::array<double, kMaxJoints>;
+
+// The friction law of one joint: the scenario's viscous + smoothed Coulomb, and (joint 1) the effects'.
+struct JointFriction {
+  double b = 0.0, Fn = 0.0, vn = 1e-3, Fe = 0.0, ve = 0.01, dFs = 0.0, vs = 0.02;
+  double operator()(double v) const {
+    double f = -b * v;
+    if (Fn > 0.0) f -= Fn * std::tanh(v / vn);
+    if (Fe > 0.0 || dFs > 0.0) f -= (Fe + dFs * std::exp(-(v / vs) * (v / vs))) * std::tanh(v / ve);
+    return f;
+  }
+};
+
+// Everything the right-hand side needs. The drive (motor DOF of a compliant joint, lag, dead zone) sits on
+// joint 1; the other joint's torque reaches it directly.
 struct TruthSim {
-  const TruthPlant* plant = nullptr;
-  int nq = 0, np = 0, n = 0;
+  const TruthModel* plant = nullptr;
+  int nq = 0, np = 0, n = 0, nj = 1;
+  int ti[kMaxJoints] = {0, 0};  // θ_j's index in q
   bool motor = false, lag = false;
   int i_lag = -1, i_wd = 0, i_win = 0;
   double Jm = 0.0, k = 0.0, gap = 0.0, eps = 0.0, Ta = 0.0;
-  // friction: nominal (scenario) + effects
-  double b = 0.0, Fn = 0.0, vn = 1e-3, Fe = 0.0, ve = 0.01, dFs = 0.0, vs = 0.02;
-  double applied = 0.0;  // torque entering the lag (or the joint) from now on: after delay and dead zone
+  JointFriction fr[kMaxJoints];
+  JointValues applied{};  // torque entering the lag (or the joint) from now on: after delay and dead zone
   Eigen::VectorXd qdd;
   long rhs_count = 0;
   std::exception_ptr failure;
@@ -678,12 +791,6 @@ struct TruthSim {
   long ncfn_seen = 0, jac_count = 0;
   Eigen::VectorXd yw, fw, f0;
 
-  double friction(double v) const {
-    double f = -b * v;
-    if (Fn > 0.0) f -= Fn * std::tanh(v / vn);
-    if (Fe > 0.0 || dFs > 0.0) f -= (Fe + dFs * std::exp(-(v / vs) * (v / vs))) * std::tanh(v / ve);
-    return f;
-  }
   double spring(double d) const {
     if (gap <= 0.0) return k * d;
     return k * (soft_ramp(d - 0.5 * gap, eps) - soft_ramp(-d - 0.5 * gap, eps));
@@ -694,33 +801,39 @@ struct TruthSim {
     return k * (soft_ramp_integral(d - 0.5 * gap, eps) + soft_ramp_integral(-d - 0.5 * gap, eps) -
                 2.0 * soft_ramp_integral(-0.5 * gap, eps));
   }
-  // joint-side torque, friction torque and the rate the actuator and friction act on
+  // joint-side torques, friction torques and the rates the actuators and friction act on
   void rhs(const double* xp, double* xdp) {
     ++rhs_count;
     const Eigen::Map<const Eigen::VectorXd> x(xp, n);
     Eigen::Map<Eigen::VectorXd> xd(xdp, n);
     const auto q = x.head(nq), qd = x.segment(np, nq);
-    const double tau_act = lag ? x(i_lag) : applied;
-    double tau_joint, tf, rate;
-    if (motor) {
-      const double d = x(nq) - q(0), ts = spring(d);
-      rate = x(np + nq);
-      tf = friction(rate);
-      tau_joint = ts;
-      xd(np + nq) = (tau_act + tf - ts) / Jm;
-      xd(nq) = rate;
-    } else {
-      rate = qd(0);
-      tf = friction(rate);
-      tau_joint = tau_act + tf;
+    JointValues tau_act{}, tau_joint{}, tf{}, rate{};
+    for (int j = 0; j < nj; ++j) tau_act[j] = (j == 0 && lag) ? x(i_lag) : applied[j];
+    for (int j = 0; j < nj; ++j) {
+      if (j == 0 && motor) {
+        const double d = x(nq) - q(ti[0]), ts = spring(d);
+        rate[0] = x(np + nq);
+        tf[0] = fr[0](rate[0]);
+        tau_joint[0] = ts;
+        xd(np + nq) = (tau_act[0] + tf[0] - ts) / Jm;
+        xd(nq) = rate[0];
+      } else {
+        rate[j] = qd(ti[j]);
+        tf[j] = fr[j](rate[j]);
+        tau_joint[j] = tau_act[j] + tf[j];
+      }
     }
-    plant->accelerations(q, qd, tau_joint, qdd);
+    plant->accelerations(q, qd, tau_joint.data(), qdd);
     xd.head(nq) = qd;
     xd.segment(np, nq) = qdd;
-    if (lag) xd(i_lag) = (applied - x(i_lag)) / Ta;
-    const int na = nq - 1;
-    xd(i_wd) = -tf * rate + qd.tail(na).dot(plant->damping().bottomRightCorner(na, na) * qd.tail(na));
-    xd(i_win) = tau_act * rate;
+    if (lag) xd(i_lag) = (applied[0] - x(i_lag)) / Ta;
+    double friction_power = -tf[0] * rate[0], input_power = tau_act[0] * rate[0];
+    for (int j = 1; j < nj; ++j) {
+      friction_power += -tf[j] * rate[j];
+      input_power += tau_act[j] * rate[j];
+    }
+    xd(i_wd) = friction_power + plant->dissipation(qd);
+    xd(i_win) = input_power;
   }
   double kinetic(const Eigen::VectorXd& x) const {
     double T = plant->kinetic_energy(x.head(nq), x.segment(np, nq));
@@ -728,7 +841,7 @@ struct TruthSim {
     return T;
   }
   double potential(const Eigen::VectorXd& x) const {
-    return plant->potential_energy(x.head(nq)) + (motor ? spring_energy(x(nq) - x(0)) : 0.0);
+    return plant->potential_energy(x.head(nq)) + (motor ? spring_energy(x(nq) - x(ti[0])) : 0.0);
   }
   // J = ∂f/∂y by forward differences on the position, velocity and lag columns (the energy states enter
   // nothing), the position rows [0 I 0] exact. Reused while CVODE allows (jok) and, when it asks for a new
@@ -844,7 +957,8 @@ void check(int flag, const char* call, const TruthSim& sim, double t, void* mem 
   throw SolverError(msg, t);
 }
 
-double first(const std::vector<double>& v, double fallback = 0.0) { return v.empty() ? fallback : v[0]; }
+// Entry j of a per-joint list, 0 when it has none.
+double entry(const std::vector<double>& v, int j) { return j < static_cast<int>(v.size()) ? v[j] : 0.0; }
 
 struct Channel {
   std::string name;
@@ -854,41 +968,32 @@ struct Channel {
   double gain = 1.0, bias = 0.0, noise = 0.0, step = 0.0;
 };
 
-}  // namespace
-
-// ---- recording ----------------------------------------------------------------------------------------------
-
-TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx, const TruthOptions& opt) {
-  // a trajectory section becomes the feedforward torque and the controller's reference (as flexsim)
-  Scenario s = scenario_in;
-  if (s.trajectory.kind != TrajectoryKind::None && s.input.kind == InputKind::None) apply_plan(plan_torque(s), s);
-  if (s.arm.links.size() != 1)
-    throw InputError("truth plant: one link only (the scenario has " + std::to_string(s.arm.links.size()) + " links)");
-  const double T = opt.duration > 0.0 ? opt.duration : s.simulate.duration;
-  const double ro = opt.output_rate > 0.0 ? opt.output_rate : s.simulate.output_rate;
+// The recording of `s` (checked by record_truth) on `plant`: one or two joints, the drive on joint 1.
+TruthRecording record_model(const Scenario& s, const TruthModel& plant, const TruthEffects& fx, const TruthOptions& opt,
+                            double T, double ro) {
   const double rtol = opt.rtol, atol = opt.atol;
-  if (!(T > 0.0) || !(ro > 0.0) || !(rtol > 0.0) || !(atol > 0.0))
-    throw InputError("truth plant: duration, output rate and tolerances must be > 0");
-  for (const SensorSpec& sen : s.sensors) {
-    const int idx = sen.kind == SensorKind::JointAngle ? sen.joint : sen.link;
-    if (idx != 1) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(idx) + " out of range (one link)");
-  }
+  const int nq = plant.dofs(), nj = plant.joints();
+  const bool one = nj == 1;
 
-  const TruthPlant plant(s.arm, fx, opt);
-  const int nq = plant.dofs();
-
-  // ---- the joint: friction, compliance, actuator --------------------------------------------------------
+  // ---- the joints: friction, compliance, actuator (the effects on joint 1) -------------------------------
   TruthSim sim;
   sim.plant = &plant;
   sim.nq = nq;
-  const JointFrictionSpec nominal = s.arm.joints.empty() ? JointFrictionSpec{} : s.arm.joints[0].friction;
-  sim.b = nominal.viscous + fx.viscous_friction.coefficient;
-  sim.Fn = nominal.coulomb;
-  sim.vn = nominal.coulomb_velocity > 0.0 ? nominal.coulomb_velocity : 1e-3;
-  sim.Fe = fx.coulomb_friction.torque;
-  sim.ve = fx.coulomb_friction.velocity > 0.0 ? fx.coulomb_friction.velocity : 0.01;
-  sim.dFs = fx.stiction.torque;
-  sim.vs = fx.stiction.velocity > 0.0 ? fx.stiction.velocity : 0.02;
+  sim.nj = nj;
+  for (int j = 0; j < nj; ++j) {
+    sim.ti[j] = plant.theta_index(j);
+    const JointFrictionSpec nominal =
+        static_cast<int>(s.arm.joints.size()) <= j ? JointFrictionSpec{} : s.arm.joints[j].friction;
+    JointFriction& f = sim.fr[j];
+    f.b = nominal.viscous;
+    f.Fn = nominal.coulomb;
+    f.vn = nominal.coulomb_velocity > 0.0 ? nominal.coulomb_velocity : 1e-3;
+  }
+  sim.fr[0].b = sim.fr[0].b + fx.viscous_friction.coefficient;
+  sim.fr[0].Fe = fx.coulomb_friction.torque;
+  sim.fr[0].ve = fx.coulomb_friction.velocity > 0.0 ? fx.coulomb_friction.velocity : 0.01;
+  sim.fr[0].dFs = fx.stiction.torque;
+  sim.fr[0].vs = fx.stiction.velocity > 0.0 ? fx.stiction.velocity : 0.02;
   sim.motor = fx.joint_compliance.stiffness > 0.0 || fx.backlash.gap > 0.0;
   if (sim.motor) {
     const double Jh = plant.hub_inertia(), Jl = plant.link_inertia();
@@ -896,7 +1001,7 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
       sim.k = fx.joint_compliance.stiffness;
       sim.Jm = fx.joint_compliance.motor_inertia > 0.0 ? fx.joint_compliance.motor_inertia : (Jh > 0.0 ? Jh : 1e-3 * Jl);
     } else {
-      const double w1 = plant.clamped_frequencies(1).at(0);
+      const double w1 = plant.first_clamped_frequency();
       sim.k = 100.0 * w1 * w1 * Jl;
       sim.Jm = Jh > 0.0 ? 0.1 * Jh : 1e-3 * Jl;
     }
@@ -916,32 +1021,53 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
   sim.yw = sim.fw = sim.f0 = Eigen::VectorXd::Zero(n);
   sim.refresh = opt.jacobian_refresh;
   const double delay = fx.time_delay.delay, dz = fx.dead_zone.width;
-  auto dead_zone = [&](double u) { return dz > 0.0 ? std::copysign(std::max(std::abs(u) - dz, 0.0), u) : u; };
+  auto dead_zone = [&](JointValues u) {  // joint 1's drive
+    if (dz > 0.0) u[0] = std::copysign(std::max(std::abs(u[0]) - dz, 0.0), u[0]);
+    return u;
+  };
+  // the motor angle and rate of joint 1 under compliance, else θ_j and its rate
+  auto joint_angle = [&](const Eigen::Ref<const Eigen::VectorXd>& xs, int j) {
+    return (j == 0 && sim.motor) ? xs(nq) : xs(sim.ti[j]);
+  };
+  auto joint_rate = [&](const Eigen::Ref<const Eigen::VectorXd>& xs, int j) {
+    return (j == 0 && sim.motor) ? xs(sim.np + nq) : xs(sim.np + sim.ti[j]);
+  };
 
   // ---- initial state --------------------------------------------------------------------------------------
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
-  x0(0) = first(s.initial.theta);
-  x0(sim.np) = first(s.initial.theta_dot);
+  for (int j = 0; j < nj; ++j) {
+    x0(sim.ti[j]) = entry(s.initial.theta, j);
+    x0(sim.np + sim.ti[j]) = entry(s.initial.theta_dot, j);
+  }
   auto nonzero = [](const std::vector<double>& v) {
     return std::any_of(v.begin(), v.end(), [](double d) { return d != 0.0; });
   };
   if (nonzero(s.initial.delta) || nonzero(s.initial.delta_dot)) {
-    // modal coordinates of the scenario's basis → nodal values (the basis only maps the initial state)
-    const BasisKind kind = s.arm.links[0].modes.basis;
-    if (kind == BasisKind::PinnedPinned || kind == BasisKind::PinnedFree)
-      throw InputError("truth plant: initial.delta of a pinned basis (chord frame) is not supported");
+    // modal coordinates of the scenario's bases → nodal values (the bases only map the initial state)
+    for (const LinkSpec& link : s.arm.links) {
+      const BasisKind kind = link.modes.basis;
+      if (kind == BasisKind::PinnedPinned || kind == BasisKind::PinnedFree)
+        throw InputError("truth plant: initial.delta of a pinned basis (chord frame) is not supported");
+    }
     const auto modal = make_plant(s.arm);
-    const ModalBasis& basis = modal->basis(0);
-    const int m = basis.size();
+    int m = 0;
+    for (int i = 0; i < nj; ++i) m += modal->basis(i).size();
     auto nodal = [&](const std::vector<double>& d, int offset) {
       if (d.empty()) return;
       if (static_cast<int>(d.size()) != m)
         throw InputError("initial.delta: " + std::to_string(d.size()) + " values for " + std::to_string(m) + " modes");
-      const Eigen::Map<const Eigen::VectorXd> dv(d.data(), m);
-      for (int i = 1; i <= plant.elements(); ++i) {
-        const double xi = plant.nodes()[i];
-        x0(offset + 2 * i - 1) = basis.shape(xi, 0).dot(dv);
-        x0(offset + 2 * i) = basis.shape(xi, 1).dot(dv);
+      int first_mode = 0;
+      for (int i = 0; i < nj; ++i) {
+        const ModalBasis& basis = modal->basis(i);
+        const int mi = basis.size();
+        const Eigen::Map<const Eigen::VectorXd> dv(d.data() + first_mode, mi);
+        for (std::size_t k = 1; k < plant.nodes(i).size(); ++k) {
+          const double xi = plant.nodes(i)[k];
+          const int node = static_cast<int>(k);
+          x0(offset + plant.node_index(i, node)) = basis.shape(xi, 0).dot(dv);
+          x0(offset + plant.node_index(i, node) + 1) = basis.shape(xi, 1).dot(dv);
+        }
+        first_mode += mi;
       }
     };
     nodal(s.initial.delta, 0);
@@ -955,7 +1081,7 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
   // ---- sensors ----------------------------------------------------------------------------------------------
   std::vector<Channel> channels;
   for (const SensorSpec& sen : s.sensors) {
-    if (sen.kind == SensorKind::Strain && !(sen.position >= 0.0 && sen.position <= plant.length()))
+    if (sen.kind == SensorKind::Strain && !(sen.position >= 0.0 && sen.position <= plant.length(sen.link - 1)))
       throw InputError("sensor '" + sen.name + "': position " + num(sen.position) + " outside the link");
     const int comps = sen.kind == SensorKind::TipPosition ? 2 : 1;
     for (int c = 0; c < comps; ++c) {
@@ -976,25 +1102,31 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
       if (std::none_of(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == kv.first; }))
         throw InputError("truth plant: sensor effect on '" + kv.first + "', which is not a sensor channel (" +
                          join(sensor_columns(s.sensors)) + ")");
-  int encoder = -1;
-  for (std::size_t c = 0; c < channels.size(); ++c)
-    if (channels[c].kind == SensorKind::JointAngle) {
-      encoder = static_cast<int>(c);
-      break;
-    }
+  int encoder[kMaxJoints] = {-1, -1};  // each joint's first joint_angle channel
+  for (int j = 0; j < nj; ++j)
+    for (std::size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].kind == SensorKind::JointAngle && channels[c].sensor->joint == j + 1) {
+        encoder[j] = static_cast<int>(c);
+        break;
+      }
 
   // ---- commands: open-loop input and/or joint PD --------------------------------------------------------
-  const InputSignal input(s.input, 1);
+  const InputSignal input(s.input, nj);
   const ControllerSpec& ctrl = s.controller;
   const bool pd = ctrl.kind == ControllerKind::JointPd;
-  const double kp = pd ? first(ctrl.kp) : 0.0, kd = pd ? first(ctrl.kd) : 0.0, setpoint = pd ? first(ctrl.setpoint) : 0.0;
-  double u_gravity = 0.0;
+  JointValues kp{}, kd{}, setpoint{}, u_gravity{};
+  for (int j = 0; j < nj; ++j) {
+    kp[j] = pd ? entry(ctrl.kp, j) : 0.0;
+    kd[j] = pd ? entry(ctrl.kd, j) : 0.0;
+    setpoint[j] = pd ? entry(ctrl.setpoint, j) : 0.0;
+  }
   if (pd && ctrl.gravity_compensation) {
     if (ctrl.reference) throw InputError("controller.gravity_compensation: needs a constant set point (no trajectory)");
-    u_gravity = equilibrium_gravity_torque(*make_plant(s.arm), {setpoint})(0);  // the controller's own model
+    const Eigen::VectorXd ug = equilibrium_gravity_torque(*make_plant(s.arm), std::vector<double>(setpoint.begin(), setpoint.begin() + nj));  // the controller's own model
+    for (int j = 0; j < nj; ++j) u_gravity[j] = ug(j);
   }
   const double rc = pd && ctrl.rate > 0.0 ? ctrl.rate : ro;
-  Eigen::VectorXd u_ff(1), ref_th(1), ref_rate(1);
+  Eigen::VectorXd u_ff(nj), ref_th(nj), ref_rate(nj);
 
   // ---- events: commands k/rc, outputs j/ro, applications k/rc + delay ------------------------------------
   struct Event {
@@ -1020,23 +1152,24 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
     }
   }
   // Open loop the commands are known now: only the applications that change the torque restart CVODE.
-  std::vector<double> open_cmd;
+  std::vector<JointValues> open_cmd;
   if (!pd) {
     open_cmd.resize(static_cast<std::size_t>(n_cmd) + 1);
     for (long k = 0; k <= n_cmd; ++k) {
       input.evaluate(k / rc, u_ff);
-      open_cmd[k] = u_ff(0);
+      open_cmd[k] = JointValues{};
+      for (int j = 0; j < nj; ++j) open_cmd[k][j] = u_ff(j);
     }
   }
   std::vector<char> restart(events.size(), 0);
   {
-    double a = 0.0;
+    JointValues a{};
     for (std::size_t i = 0; i < events.size(); ++i) {
       if (events[i].apply < 0) continue;
       if (pd) {
         restart[i] = 1;
       } else {
-        const double v = dead_zone(open_cmd[events[i].apply]);
+        const JointValues v = dead_zone(open_cmd[events[i].apply]);
         restart[i] = v != a;
         a = v;
       }
@@ -1063,6 +1196,8 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
     Eigen::Map<Eigen::VectorXd> av(N_VGetArrayPointer(atol_v.get()), n);
     av.setConstant(atol);
     av.segment(sim.np, sim.np).setConstant(opt.atol_rate);
+    if (!one)  // the rates of the nodes and of the elbow (every rate but joint 1's and the motor's)
+      av.segment(sim.np + 1, nq - 1).setConstant(opt.atol_flexible_rate > 0.0 ? opt.atol_flexible_rate : 10.0 * opt.atol_rate);
   }
   check(CVodeSVtolerances(mem.get(), rtol, atol_v.get()), "CVodeSVtolerances", sim, 0.0);
   check(CVodeSetMaxNumSteps(mem.get(), s.simulate.max_steps), "CVodeSetMaxNumSteps", sim, 0.0);
@@ -1084,11 +1219,30 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
 
   // ---- output tables ---------------------------------------------------------------------------------------
   TruthRecording rec;
-  rec.input_column = !s.input.columns.empty() ? s.input.columns[0] : "tau1";
-  rec.table.names = {"t", rec.input_column};
-  rec.truth.names = {"t", "theta", "theta_motor", "dtheta", "tip_deflection", "tau_command", "tau_applied"};
+  for (int j = 0; j < nj; ++j)
+    rec.input_columns.push_back(static_cast<int>(s.input.columns.size()) > j ? s.input.columns[j]
+                                                                              : "tau" + std::to_string(j + 1));
+  rec.input_column = rec.input_columns[0];
+  rec.table.names = {"t"};
+  for (const std::string& c : rec.input_columns) rec.table.names.push_back(c);
+  // the noise-free companions: one link keeps the names it always had, two links number them per joint/link
+  auto numbered = [&](const std::string& base) {
+    std::vector<std::string> v;
+    if (one) v.push_back(base);
+    else
+      for (int j = 1; j <= nj; ++j) v.push_back(base + std::to_string(j));
+    return v;
+  };
+  rec.truth.names = {"t"};
+  for (const char* base : {"theta", "theta_motor", "dtheta", "tip_deflection", "tau_command", "tau_applied"}) {
+    if (!one && std::string(base) == "theta_motor") {  // joint 1's motor (the drive's joint)
+      rec.truth.names.push_back(base);
+      continue;
+    }
+    for (const std::string& name : numbered(base)) rec.truth.names.push_back(name);
+  }
   for (const Channel& c : channels) {
-    if (c.name == "t" || c.name == rec.input_column)
+    if (c.name == "t" || std::find(rec.input_columns.begin(), rec.input_columns.end(), c.name) != rec.input_columns.end())
       throw InputError("sensor '" + c.name + "': its column name clashes with the recording's t/input column");
     rec.table.names.push_back(c.name);
     rec.truth.names.push_back(c.name);
@@ -1109,16 +1263,18 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
       const Channel& ch = channels[c];
       double v = 0.0;
       switch (ch.kind) {
-        case SensorKind::JointAngle: v = sim.motor ? x(nq) : q(0); break;
-        case SensorKind::Strain: v = -ch.sensor->half_thickness * plant.deflection(ch.sensor->position, q, 2); break;
+        case SensorKind::JointAngle: v = joint_angle(x, ch.sensor->joint - 1); break;
+        case SensorKind::Strain:
+          v = -ch.sensor->half_thickness * plant.curvature(ch.sensor->link - 1, ch.sensor->position, q);
+          break;
         case SensorKind::TipAcceleration:
           if (!have_acc) {
             sim.rhs(x.data(), xdot.data());  // with the torque in force before this sample
             have_acc = true;
           }
-          v = plant.tip_normal_acceleration(q, qd, xdot.segment(sim.np, nq));
+          v = plant.tip_acceleration(ch.sensor->link - 1, q, qd, xdot.segment(sim.np, nq));
           break;
-        case SensorKind::TipPosition: v = plant.point_position(plant.length(), q)(ch.component); break;
+        case SensorKind::TipPosition: v = plant.tip_position(ch.sensor->link - 1, q)(ch.component); break;
       }
       clean[c] = v;
       double m = ch.gain * v + ch.bias;
@@ -1128,8 +1284,8 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
     }
   };
 
-  std::deque<double> pending;  // commands issued, not yet applied
-  double command = 0.0, y_prev = 0.0;
+  std::deque<JointValues> pending;  // commands issued, not yet applied
+  JointValues command{}, y_prev{};
   double t = 0.0;
   long stats_steps = 0;
   auto accumulate = [&]() {
@@ -1150,25 +1306,27 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
     if (ev.cmd >= 0) {
       if (pd) {
         input.evaluate(ev.t, u_ff);
-        double th_d = setpoint, thd_d = 0.0;
-        if (ctrl.reference) {
-          ctrl.reference(ev.t, ref_th, ref_rate);
-          th_d = ref_th(0);
-          thd_d = ref_rate(0);
+        if (ctrl.reference) ctrl.reference(ev.t, ref_th, ref_rate);
+        for (int j = 0; j < nj; ++j) {
+          double th_d = setpoint[j], thd_d = 0.0;
+          if (ctrl.reference) {
+            th_d = ref_th(j);
+            thd_d = ref_rate(j);
+          }
+          const double y_enc = encoder[j] >= 0 ? measured[encoder[j]] : joint_angle(x, j);
+          double rate = 0.0;
+          if (opt.rate_from_encoder) rate = ev.cmd > 0 ? (y_enc - y_prev[j]) * rc : 0.0;
+          else rate = joint_rate(x, j);
+          y_prev[j] = y_enc;
+          command[j] = u_ff(j) + kp[j] * (th_d - y_enc) + kd[j] * (thd_d - rate) + u_gravity[j];
         }
-        const double y_enc = encoder >= 0 ? measured[encoder] : (sim.motor ? x(nq) : x(0));
-        double rate = 0.0;
-        if (opt.rate_from_encoder) rate = ev.cmd > 0 ? (y_enc - y_prev) * rc : 0.0;
-        else rate = sim.motor ? x(sim.np + nq) : x(sim.np);
-        y_prev = y_enc;
-        command = u_ff(0) + kp * (th_d - y_enc) + kd * (thd_d - rate) + u_gravity;
       } else {
         command = open_cmd[ev.cmd];
       }
       pending.push_back(command);
     }
     if (ev.apply >= 0) {
-      const double v = dead_zone(pending.front());
+      const JointValues v = dead_zone(pending.front());
       pending.pop_front();
       if (v != sim.applied) {
         sim.applied = v;
@@ -1181,17 +1339,17 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
     if (ev.out >= 0) {
       std::size_t c = 0;
       rec.table.columns[c++].push_back(ev.t);
-      rec.table.columns[c++].push_back(command);
+      for (int j = 0; j < nj; ++j) rec.table.columns[c++].push_back(command[j]);
       for (double m : measured) rec.table.columns[c++].push_back(m);
       c = 0;
       auto& tc = rec.truth.columns;
       tc[c++].push_back(ev.t);
-      tc[c++].push_back(x(0));
+      for (int j = 0; j < nj; ++j) tc[c++].push_back(x(sim.ti[j]));
       tc[c++].push_back(sim.motor ? x(nq) : x(0));
-      tc[c++].push_back(x(sim.np));
-      tc[c++].push_back(x(plant.tip_index()));
-      tc[c++].push_back(command);
-      tc[c++].push_back(sim.lag ? x(sim.i_lag) : sim.applied);
+      for (int j = 0; j < nj; ++j) tc[c++].push_back(x(sim.np + sim.ti[j]));
+      for (int i = 0; i < nj; ++i) tc[c++].push_back(x(plant.tip_index(i)));
+      for (int j = 0; j < nj; ++j) tc[c++].push_back(command[j]);
+      for (int j = 0; j < nj; ++j) tc[c++].push_back((j == 0 && sim.lag) ? x(sim.i_lag) : sim.applied[j]);
       for (double v : clean) tc[c++].push_back(v);
       const Eigen::VectorXd xs = x;
       tc[c++].push_back(sim.kinetic(xs));
@@ -1205,6 +1363,37 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
   rec.rhs_evaluations = sim.rhs_count;
   rec.jacobian_evaluations = sim.jac_count;
   return rec;
+}
+
+}  // namespace
+
+// ---- recording ----------------------------------------------------------------------------------------------
+
+TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx, const TruthOptions& opt) {
+  // a trajectory section becomes the feedforward torque and the controller's reference (as flexsim)
+  Scenario s = scenario_in;
+  if (s.trajectory.kind != TrajectoryKind::None && s.input.kind == InputKind::None) apply_plan(plan_torque(s), s);
+  const std::size_t links = s.arm.links.size();
+  if (links != 1 && links != 2)
+    throw InputError("truth plant: one or two links (the scenario has " + std::to_string(links) + " links)");
+  const double T = opt.duration > 0.0 ? opt.duration : s.simulate.duration;
+  const double ro = opt.output_rate > 0.0 ? opt.output_rate : s.simulate.output_rate;
+  const double rtol = opt.rtol, atol = opt.atol;
+  if (!(T > 0.0) || !(ro > 0.0) || !(rtol > 0.0) || !(atol > 0.0))
+    throw InputError("truth plant: duration, output rate and tolerances must be > 0");
+  for (const SensorSpec& sen : s.sensors) {
+    const int idx = sen.kind == SensorKind::JointAngle ? sen.joint : sen.link;
+    if (links == 1 && idx != 1)
+      throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(idx) + " out of range (one link)");
+    if (idx < 1 || idx > static_cast<int>(links))
+      throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(idx) + " out of range (two links)");
+  }
+  if (links == 1) {
+    const TruthPlant plant(s.arm, fx, opt);
+    return record_model(s, OneLinkModel(plant), fx, opt, T, ro);
+  }
+  const TwoLinkTruthPlant plant(s.arm, fx, opt);
+  return record_model(s, TwoLinkModel(plant), fx, opt, T, ro);
 }
 
 }  // namespace flexlink

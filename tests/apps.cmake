@@ -113,9 +113,13 @@ flexlink_app_test(app.flexrecord.unknown_sensor -DCMD=$<TARGET_FILE:flexrecord>
   "-DARGS=${SCENARIOS}/default.yaml|--effect|sensor_gain:sensor=nope,gain=1.1|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
   -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=no sensor 'nope' in the scenario \\(sensors: hub_angle, strain_base, tip_acc\\)"
   -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+flexlink_app_test(app.flexrecord.three_links -DCMD=$<TARGET_FILE:flexrecord>
+  "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/scenarios/three_links.yaml|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
+  -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=one or two links \\(the scenario has 3 links\\)" -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+# Two links: the two-link truth plant (0.1 s of data/scenarios/two_link_steel_strip.yaml), a column per joint.
 flexlink_app_test(app.flexrecord.two_links -DCMD=$<TARGET_FILE:flexrecord>
-  "-DARGS=${SCENARIOS}/two_link_flexible_forearm.yaml|-o|${APP_OUT}/bad_rec.csv" -DEXPECT_RC=2
-  -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=one link only" -DMUST_NOT_EXIST=${APP_OUT}/bad_rec.csv)
+  "-DARGS=${SCENARIOS}/two_link_steel_strip.yaml|--duration|0.1|--quiet|-o|-"
+  "-DSTDOUT_REGEX=^t,tau1,tau2,shoulder,elbow,strain1,strain2,tip_acc\n0,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,[-0-9.e]+,")
 flexlink_app_test(app.flexrecord.bad_option -DCMD=$<TARGET_FILE:flexrecord> "-DARGS=${SCENARIOS}/default.yaml|--seed|-4"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--seed: '-4' should be a non-negative integer")
 

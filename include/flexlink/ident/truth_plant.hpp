@@ -1,7 +1,8 @@
 #pragma once
 /// \file truth_plant.hpp
 /// The "truth" plant that makes recordings for the diagnosis (issue #6): a one-link arm of higher fidelity
-/// than, and independent of, the modal models flexdiag fits (no modal basis enters its dynamics).
+/// than, and independent of, the modal models flexdiag fits (no modal basis enters its dynamics). Two-link
+/// arms: TwoLinkTruthPlant (truth_two_link.hpp), with the same effects, options and record_truth().
 ///
 /// Model. One link rotating in a plane about a revolute joint with hub inertia J_h, uniform or made of
 /// sections (piecewise-constant ρ, EI), optional point masses, tip payload (mass M_p, inertia I_p about the
@@ -113,6 +114,13 @@ struct TruthOptions {
   //! CVODE tolerances: relative, absolute on the positions [rad, m] and the lag torque, the energies [J],
   //! and on the rates [rad/s, m/s] (not the scenario's: the truth's are set far below sensor noise).
   double rtol = 1e-7, atol = 1e-9, atol_rate = 1e-7;
+  //! Two links: the absolute tolerance on the rates of the nodes (ẇ, ẇ' of both links) and of the elbow θ̇2
+  //! [m/s, rad/s]; 0 = 10 × atol_rate. Every step of the elbow torque rings the shoulder link's tip (the
+  //! torque's reaction acts on a tip slope with almost no inertia, and θ2 is measured from that slope): tiny,
+  //! fast transients that CVODE would follow to atol_rate after every command, for 40 % more steps. Measured
+  //! on data/scenarios/two_link_steel_strip.yaml against 1e-7: encoders within 3e-7 rad, tip acceleration
+  //! within 2e-4 m/s² (1 % of its noise). One link: not used (atol_rate everywhere).
+  double atol_flexible_rate = 0.0;
   std::uint64_t seed = 1;       //!< noise (std::mt19937_64, Box-Muller)
   //! The PD's rate from the backward difference of the measured encoder (a real rig); false: the true rate.
   bool rate_from_encoder = true;
@@ -123,7 +131,9 @@ struct TruthOptions {
   //! would set them ringing and CVODE would have to follow them (a hundred times the work). The modes
   //! between the scenario's last modelled mode and the cutoff get the scenario's last damping ratio.
   double high_mode_damping = 0.2;
-  double high_mode_cutoff = 0.0;  //!< [Hz]; 0 = 50 × the first free-hub frequency (200 Hz on De Luca-Panzer's arm)
+  //! [Hz]; 0 = 50 × the first free-hub frequency (200 Hz on De Luca-Panzer's arm; two links: the arm's first
+  //! free-joint frequency)
+  double high_mode_cutoff = 0.0;
 };
 
 //! The link model: mass matrix, forces, energies and sensors of the configuration q = (θ, a), a the
@@ -215,15 +225,21 @@ struct TruthRecording {
   //! Noise-free companions on the same rows: t, theta, theta_motor, dtheta, tip_deflection, tau_command,
   //! tau_applied (the actuator's output in force from t on), each sensor channel clean (same names),
   //! kinetic_energy, potential_energy (elastic + gravity + joint spring), dissipated_energy (∫ friction
-  //! power + ȧᵀDȧ), input_work (∫ τ_applied × motor or joint rate).
+  //! power + ȧᵀDȧ), input_work (∫ τ_applied × motor or joint rate). On two links the joint and link
+  //! columns are numbered (theta1, theta2, dtheta1, dtheta2, tip_deflection1, tip_deflection2, tau_command1,
+  //! …, tau_applied2; theta_motor is joint 1's).
   CsvTable truth;
-  std::string input_column;
+  std::string input_column;                //!< the first input column
+  std::vector<std::string> input_columns;  //!< one per joint: input.column, else tau1, tau2
   long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0, restarts = 0;
 };
 
 //! Simulates the scenario on the truth plant with `effects`: the scenario's open-loop input or trajectory
-//! feedforward and/or its joint PD acting on the measured encoder. Throws InputError on what the truth
-//! cannot model (more than one link, a massless link, …) and SolverError when CVODE fails.
+//! feedforward and/or its joint PD acting on the measured encoder. One link: TruthPlant; two links:
+//! TwoLinkTruthPlant (truth_two_link.hpp), with one input column and one PD per joint, each joint's own
+//! scenario friction, and the joint effects (friction, lag, dead zone, compliance, backlash) on joint 1; the
+//! time_delay effect delays the commands of both joints. Throws InputError on what the truth cannot model
+//! (three or more links, a massless link, …) and SolverError when CVODE fails.
 TruthRecording record_truth(const Scenario& scenario, const TruthEffects& effects = {}, const TruthOptions& options = {});
 
 }  // namespace flexlink
