@@ -208,6 +208,7 @@ double bic_delta(double J1, double J0, std::size_t N, std::size_t k) {
 
 std::string evidence_text(const CandidateFit& f, const std::vector<ResidualWindow>& windows,
                           const std::vector<SpectralFinding>& spectral) {
+  if (!f.failure.empty()) return "its replay failed, so it was rejected: " + f.failure;
   std::string s = "its first-order sensitivity explains " + detail::num(std::round(1000.0 * std::max(0.0, f.screening)) / 10.0) +
                   " % of the nominal training residual; the fit lowers the held-out NRMSE from " +
                   detail::num(f.heldout_before) + " to " + detail::num(f.heldout_after) + " (ΔBIC " +
@@ -446,6 +447,20 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     return c;
   };
 
+  // A candidate whose replay fails (CVODE gives up on it): kept in the table, never significant.
+  auto failed_fit = [&](std::vector<Effect> effects, const std::string& why) {
+    CandidateFit c;
+    c.effects = std::move(effects);
+    for (const Effect& e : c.effects) {
+      c.values.emplace_back(e.params.size(), kNaN);
+      c.uncertainty.emplace_back(e.params.size(), kNaN);
+    }
+    c.nrmse_before = c.nrmse_after = train0;
+    c.heldout_before = c.heldout_after = held0;
+    c.channel_nrmse_after = D.channel_nrmse_before;
+    c.failure = why;
+    return c;
+  };
   std::vector<CandidateFit> fits(candidates.size());
   std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;
@@ -482,6 +497,11 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
           opt.progress("fitted " + candidates[i].name() + (candidates[i].sensor.empty() ? "" : "(" + candidates[i].sensor + ")") +
                        ": held-out NRMSE " + detail::num(fits[i].heldout_before) + " -> " + detail::num(fits[i].heldout_after) +
                        " (" + std::to_string(fits[i].evaluations) + " replays)");
+      } catch (const Error& e) {
+        // a model the integrator cannot replay is a rejected candidate, not a failed diagnosis
+        fits[i] = failed_fit({candidates[i]}, e.what());
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        if (opt.progress) opt.progress(candidates[i].name() + ": its replay failed (" + std::string(e.what()) + "), rejected");
       } catch (...) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         if (!failure) failure = std::current_exception();
@@ -552,7 +572,12 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
         const CandidateFit& src = e == 0 ? best : fits[i];
         for (std::size_t k = 0; k < src.values[0].size(); ++k) start.push_back(to_search(src.effects[0].params[k], src.values[0][k]));
       }
-      CandidateFit pair = fit({best.effects[0], fits[i].effects[0]}, start, 0.0);
+      CandidateFit pair;
+      try {
+        pair = fit({best.effects[0], fits[i].effects[0]}, start, 0.0);
+      } catch (const Error& e) {
+        pair = failed_fit({best.effects[0], fits[i].effects[0]}, e.what());
+      }
       // Against the single effect: held-out gain and ΔBIC relative to it.
       const double dbic = pair.delta_bic - best.delta_bic;
       pair.significant = pair.heldout_after <= (1.0 - opt.min_heldout_gain) * best.heldout_after && dbic < -opt.bic_threshold;

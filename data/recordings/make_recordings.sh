@@ -34,3 +34,5 @@ make nominal_closed.yaml closed_actuator_lag.csv 3 actuator_lag:time_constant=0.
 make nominal_closed.yaml closed_payload_mass.csv 3 payload_mass:mass=0.015
 make nominal_closed.yaml closed_stiffness_error.csv 3 stiffness_error:factor=0.95
 make nominal_closed.yaml closed_gravity.csv 3 gravity:tilt=0.003
+# two links: the steel-strip rig's digital PD move (the recorded torques are the PD's), 10 s at 500 Hz
+make ../scenarios/two_link_steel_strip.yaml two_link_payload_mass.csv 1 payload_mass:mass=0.05

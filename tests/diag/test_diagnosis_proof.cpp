@@ -120,3 +120,27 @@ TEST(MultipleShootingProof, CleanRecordingStaysOnTheMeasurement) {
   ASSERT_EQ(d.channels[0], "hub_angle");
   EXPECT_LT(d.channel_nrmse_before[0], 2e-3);
 }
+
+// Two links (the two-link truth plant; both joints' digital PD replayed in closed loop): the payload is named
+// first (0.05 kg, found 0.0508: within 25 %) and the held-out NRMSE falls by at least 30 % (0.408 -> 0.064). On
+// this recording the gearbox spring's replay gives up (CV_TOO_MUCH_WORK): a candidate the integrator cannot
+// replay is rejected with the reason in its evidence, not fatal to the diagnosis.
+TEST(TwoLinkProof, NamesThePayloadAndRejectsAFailedReplay) {
+  const Scenario nominal = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/two_link_steel_strip.yaml");
+  const Recording rec = load_recording(kDir + "two_link_payload_mass.csv", nominal);
+  const Diagnosis d = diagnose(nominal, rec);
+  EXPECT_EQ(d.replay, ReplayMode::ClosedLoop);
+  ASSERT_FALSE(d.selected.empty()) << d.verdict;
+  const CandidateFit& top = d.selected[0];
+  ASSERT_EQ(top.name(), "payload_mass") << d.verdict;
+  EXPECT_NEAR(top.values[0][0], 0.05, 0.25 * 0.05);
+  EXPECT_LE(top.heldout_after, 0.7 * top.heldout_before);
+  bool rejected = false;
+  for (const CandidateFit& c : d.candidates)
+    if (!c.failure.empty()) {
+      rejected = true;
+      EXPECT_FALSE(c.significant) << c.name();
+      EXPECT_NE(c.evidence.find("replay failed"), std::string::npos) << c.evidence;
+    }
+  EXPECT_TRUE(rejected);
+}

@@ -80,6 +80,7 @@ struct CandidateFit {
   bool significant = false;
   int evaluations = 0;
   std::string evidence;  //!< plain words
+  std::string failure;   //!< why its replay failed (then it is rejected); empty when it was fitted
   std::string name() const;  //!< "coulomb_friction" or "coulomb_friction+payload_mass"
 };
 
