@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: set up, build, run every ctest; then rebuild with AddressSanitizer and
-# UndefinedBehaviorSanitizer and run the unit tests (label `unit`) again under them (only their
-# executables are built there: no apps, diagnosis proofs or benchmarks).
+# UndefinedBehaviorSanitizer and run the unit tests (label `unit`, except the minutes-long `slow` ones) again
+# under them (only their executables are built there: no apps, diagnosis proofs or benchmarks).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
@@ -13,4 +13,4 @@ if [ ! -f "$SAN_DIR/build.ninja" ]; then
 fi
 cmake --build "$SAN_DIR" -j "$JOBS" --target unit_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir "$SAN_DIR" --output-on-failure -j "$JOBS" -L unit
+  ctest --test-dir "$SAN_DIR" --output-on-failure -j "$JOBS" -L unit -LE slow

@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Unit tests that take minutes under AddressSanitizer (long nonlinear reference simulations): labelled
+# `unit_slow` (ctest -L takes a regular expression: -L unit still selects them), run in the main pass, left
+# out of the sanitizer pass (ctest -L unit -LE slow). One label: gtest_discover_tests flattens a list.
+set(FLEXLINK_SLOW_UNIT_TESTS test_truth_two_link test_geometric_stiffening)
+
 # One GoogleTest executable per tested header, all linked to the library.
 function(flexlink_add_gtest name)
   add_executable(${name} ${ARGN})
@@ -10,11 +15,15 @@ function(flexlink_add_gtest name)
   target_compile_definitions(${name} PRIVATE
     FLEXLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FLEXLINK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
-  add_dependencies(unit_tests ${name})
+  if(name IN_LIST FLEXLINK_SLOW_UNIT_TESTS)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit_slow)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+    add_dependencies(unit_tests ${name})
+  endif()
 endfunction()
 
-# `cmake --build B --target unit_tests` builds only what `ctest -L unit` runs (the sanitizer pass).
+# `cmake --build B --target unit_tests` builds only what `ctest -L unit -LE slow` runs (the sanitizer pass).
 add_custom_target(unit_tests)
 
 file(GLOB unit_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
