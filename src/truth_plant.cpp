@@ -26,6 +26,7 @@
 #include "flexlink/sim/simulate.hpp"
 #include "flexlink/traj/planner.hpp"
 #include "format.hpp"
+#include "truth_damping.hpp"
 
 namespace flexlink {
 
@@ -375,6 +376,52 @@ TruthPlant::TruthPlant(const ArmSpec& arm, const TruthEffects& fx, const TruthOp
   build_damping(arm, fx.structural_damping.ratio, options);
 }
 
+namespace detail {
+
+FreeHubModes free_hub_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K) {
+  const int na = static_cast<int>(M.rows()) - 1;
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, M);
+  return {(M * es.eigenvectors().rightCols(na)).bottomRows(na), es.eigenvalues().tail(na).cwiseMax(0.0).cwiseSqrt()};
+}
+
+Eigen::MatrixXd nodal_modal_damping(const ModesSpec& modes, const Eigen::MatrixXd& M, const Eigen::MatrixXd& K,
+                                    const FreeHubModes& free, double cutoff, double high_mode_damping) {
+  const int na = static_cast<int>(M.rows()) - 1;
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(na, na);
+  auto add = [&](const Eigen::VectorXd& p, double c) { D += c * p * p.transpose(); };
+  // the scenario's modal damping on the FEM modes of the same kind, its last ratio extended to the
+  // unmodelled modes up to the cutoff
+  std::vector<double> zeta = modes.damping_ratio;
+  if (zeta.size() == 1) zeta.assign(static_cast<std::size_t>(std::max(modes.count, 1)), zeta[0]);
+  if (!zeta.empty()) {
+    const bool free_hub = modes.basis == BasisKind::Unconstrained || modes.basis == BasisKind::PinnedFree ||
+                          modes.basis == BasisKind::PinnedPinned;
+    Eigen::MatrixXd P;
+    Eigen::VectorXd omega;
+    if (free_hub) {
+      P = free.P;
+      omega = free.omega;
+    } else {
+      const Eigen::MatrixXd Maa = M.bottomRightCorner(na, na);
+      const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K.bottomRightCorner(na, na), Maa);
+      P = Maa * es.eigenvectors();
+      omega = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    }
+    for (int j = 0; j < na; ++j) {
+      const double z = j < static_cast<int>(zeta.size()) ? zeta[j] : (omega(j) <= cutoff ? zeta.back() : 0.0);
+      if (z != 0.0) add(P.col(j), 2.0 * z * omega(j));
+    }
+  }
+  // above the cutoff: ζ_j = ζ_hf ω_j/ω_c (stiffness-proportional there, so the highest modes are
+  // overdamped, with real eigenvalues BDF steps over)
+  if (high_mode_damping > 0.0)
+    for (int j = 0; j < na; ++j)
+      if (free.omega(j) > cutoff) add(free.P.col(j), 2.0 * high_mode_damping * free.omega(j) * free.omega(j) / cutoff);
+  return D;
+}
+
+}  // namespace detail
+
 void TruthPlant::build_damping(const ArmSpec& arm, double structural_ratio, const TruthOptions& options) {
   D_ = Eigen::MatrixXd::Zero(nq_, nq_);
   D_kv_ = Eigen::MatrixXd::Zero(nq_, nq_);
@@ -384,40 +431,10 @@ void TruthPlant::build_damping(const ArmSpec& arm, double structural_ratio, cons
   // Modal dissipation ½Σc_jη̇_j² on mass-normalised modes v_j: η_j = v_jᵀMq. For the free-hub modes
   // (v_0 = e_0 the rigid rotation) (Mv_j)_θ = e_0ᵀMv_j = 0, so η_j = (Mv_j)_aᵀa and the force is
   // −c_j(Mv_j)_a(Mv_j)_aᵀȧ on the nodes only; for the clamped modes (θ fixed) the same with M_aa.
-  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> free_es(K_, M0);
-  const Eigen::MatrixXd P_free = (M0 * free_es.eigenvectors().rightCols(na)).bottomRows(na);
-  const Eigen::VectorXd w_free = free_es.eigenvalues().tail(na).cwiseMax(0.0).cwiseSqrt();
-  cutoff_ = 2.0 * M_PI * (options.high_mode_cutoff > 0.0 ? options.high_mode_cutoff : 50.0 * w_free(0) / (2.0 * M_PI));
-  auto add = [&](const Eigen::VectorXd& p, double c) { D_.bottomRightCorner(na, na) += c * p * p.transpose(); };
-  // the scenario's modal damping on the FEM modes of the same kind, its last ratio extended to the
-  // unmodelled modes up to the cutoff
-  const ModesSpec& modes = arm.links[0].modes;
-  std::vector<double> zeta = modes.damping_ratio;
-  if (zeta.size() == 1) zeta.assign(static_cast<std::size_t>(std::max(modes.count, 1)), zeta[0]);
-  if (!zeta.empty()) {
-    const bool free_hub = modes.basis == BasisKind::Unconstrained || modes.basis == BasisKind::PinnedFree ||
-                          modes.basis == BasisKind::PinnedPinned;
-    Eigen::MatrixXd P;
-    Eigen::VectorXd omega;
-    if (free_hub) {
-      P = P_free;
-      omega = w_free;
-    } else {
-      const Eigen::MatrixXd Maa = M0.bottomRightCorner(na, na);
-      const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K_.bottomRightCorner(na, na), Maa);
-      P = Maa * es.eigenvectors();
-      omega = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-    }
-    for (int j = 0; j < na; ++j) {
-      const double z = j < static_cast<int>(zeta.size()) ? zeta[j] : (omega(j) <= cutoff_ ? zeta.back() : 0.0);
-      if (z != 0.0) add(P.col(j), 2.0 * z * omega(j));
-    }
-  }
-  // above the cutoff: ζ_j = ζ_hf ω_j/ω_c (stiffness-proportional there, so the highest modes are
-  // overdamped, with real eigenvalues BDF steps over)
-  if (options.high_mode_damping > 0.0)
-    for (int j = 0; j < na; ++j)
-      if (w_free(j) > cutoff_) add(P_free.col(j), 2.0 * options.high_mode_damping * w_free(j) * w_free(j) / cutoff_);
+  const detail::FreeHubModes free = detail::free_hub_modes(M0, K_);
+  cutoff_ = 2.0 * M_PI * (options.high_mode_cutoff > 0.0 ? options.high_mode_cutoff : 50.0 * free.omega(0) / (2.0 * M_PI));
+  D_.bottomRightCorner(na, na) =
+      detail::nodal_modal_damping(arm.links[0].modes, M0, K_, free, cutoff_, options.high_mode_damping);
   D_ += D_kv_;
 }
 

@@ -9,6 +9,7 @@
 
 #include "flexlink/error.hpp"
 #include "format.hpp"
+#include "truth_damping.hpp"
 
 namespace flexlink {
 
@@ -504,35 +505,8 @@ void TwoLinkTruthPlant::build_damping(const ArmSpec& arm, double structural_rati
     // link i carrying the rest of the arm rigid (the other joint locked): the (θ_i, a_i) block of M(0)
     const int b = i == 0 ? 0 : n1_, n = L_[i].n, na = n - 1;
     const Eigen::MatrixXd Mi = M0.block(b, b, n, n), Ki = K_.block(b, b, n, n);
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> free_es(Ki, Mi);
-    const Eigen::MatrixXd P_free = (Mi * free_es.eigenvectors().rightCols(na)).bottomRows(na);
-    const Eigen::VectorXd w_free = free_es.eigenvalues().tail(na).cwiseMax(0.0).cwiseSqrt();
-    auto add = [&](const Eigen::VectorXd& p, double c) { D_.block(b + 1, b + 1, na, na) += c * p * p.transpose(); };
-    const ModesSpec& modes = arm.links[i].modes;
-    std::vector<double> zeta = modes.damping_ratio;
-    if (zeta.size() == 1) zeta.assign(static_cast<std::size_t>(std::max(modes.count, 1)), zeta[0]);
-    if (!zeta.empty()) {
-      const bool free_hub = modes.basis == BasisKind::Unconstrained || modes.basis == BasisKind::PinnedFree ||
-                            modes.basis == BasisKind::PinnedPinned;
-      Eigen::MatrixXd P;
-      Eigen::VectorXd omega;
-      if (free_hub) {
-        P = P_free;
-        omega = w_free;
-      } else {
-        const Eigen::MatrixXd Maa = Mi.bottomRightCorner(na, na);
-        const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(Ki.bottomRightCorner(na, na), Maa);
-        P = Maa * es.eigenvectors();
-        omega = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
-      }
-      for (int j = 0; j < na; ++j) {
-        const double z = j < static_cast<int>(zeta.size()) ? zeta[j] : (omega(j) <= cutoff_ ? zeta.back() : 0.0);
-        if (z != 0.0) add(P.col(j), 2.0 * z * omega(j));
-      }
-    }
-    if (options.high_mode_damping > 0.0)
-      for (int j = 0; j < na; ++j)
-        if (w_free(j) > cutoff_) add(P_free.col(j), 2.0 * options.high_mode_damping * w_free(j) * w_free(j) / cutoff_);
+    D_.block(b + 1, b + 1, na, na) = detail::nodal_modal_damping(arm.links[i].modes, Mi, Ki, detail::free_hub_modes(Mi, Ki),
+                                                              cutoff_, options.high_mode_damping);
   }
   D_ += D_kv_;
 }
