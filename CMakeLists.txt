@@ -6,6 +6,10 @@ option(FLEXLINK_BUILD_APPS "Build the command-line apps (flexsim, flexmodes)" ON
 option(FLEXLINK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FLEXLINK_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" OFF)
 option(FLEXLINK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# A few large translation units instead of one per source: Eigen's templates are instantiated and optimised
+# once per batch rather than once per file (a fresh build of the library in about half the time). The scripts
+# turn it on; a plain configure keeps one unit per file, so a missing include still shows.
+option(FLEXLINK_UNITY_BUILD "Compile the library's sources in unity batches" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
@@ -35,9 +39,31 @@ endif()
 # ---- the library ---------------------------------------------------------------------------------
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/flexlink/version.hpp @ONLY)
 
-file(GLOB FLEXLINK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE FLEXLINK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(flexlink ${FLEXLINK_SOURCES})
 add_library(flexlink::flexlink ALIAS flexlink)
+if(FLEXLINK_UNITY_BUILD)
+  # Fixed groups, one per layer (a source in no group is compiled on its own): batches that shift whenever a
+  # file is added would put unrelated files' internal names side by side. multilink.cpp stays alone —
+  # test_multilink links its own allocation-checked copy over the library's, which must be an object of its own.
+  set_target_properties(flexlink PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set(FLEXLINK_UNITY_GROUPS
+    "modes:beam_modes fem_modes lumped_modes make_basis modal_integrals polynomial_modes quadrature names"
+    "dynamics:linear_link linearize one_link transfer"
+    "traj:bernstein flat_output frequency_inversion input_shaping optimal_planner wiener_feedforward"
+    "sim_io:simulate input_signal csv scenario tables summary planner"
+    "ident:diagnosis diagnosis_locate effects recording replay_problem linear_replay report"
+    "truth:truth_plant truth_two_link")
+  foreach(entry ${FLEXLINK_UNITY_GROUPS})
+    string(REPLACE ":" ";" parts "${entry}")
+    list(GET parts 0 group)
+    list(GET parts 1 stems)
+    string(REPLACE " " ";" stems "${stems}")
+    foreach(stem ${stems})
+      set_source_files_properties(src/${stem}.cpp PROPERTIES UNITY_GROUP ${group})
+    endforeach()
+  endforeach()
+endif()
 target_compile_features(flexlink PUBLIC cxx_std_17)
 target_compile_options(flexlink PRIVATE -Wall -Wextra -Wpedantic)
 target_include_directories(flexlink PUBLIC

@@ -3,7 +3,7 @@
 # installed) and builds it. Sourced by run.sh and test.sh; safe to run on its own.
 set -euo pipefail
 FLEXLINK_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-PACKAGES=(build-essential cmake ninja-build pkg-config libeigen3-dev libsundials-dev libnlopt-cxx-dev
+PACKAGES=(build-essential cmake ninja-build pkg-config ccache libeigen3-dev libsundials-dev libnlopt-cxx-dev
           coinor-libipopt-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev)
 
 missing=()
@@ -18,10 +18,18 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
 
-# Build (Release-with-debug-info) into build/; reconfigure only when needed.
+# Build into build/ at -O2 (the optimisation the tests' numbers are asserted at) without debug information,
+# which doubled the compile time, and with the library in unity batches; reconfigure only when needed.
+# For a debugger: cmake -B build-debug -DCMAKE_BUILD_TYPE=RelWithDebInfo (the same -O2 code, with -g).
+# Compiles go through ccache (its cache in ~/.cache/ccache, kept between runs on one machine); paths under the
+# clone are hashed relative to it, so another clone of the same sources reuses the objects.
 BUILD_DIR="${FLEXLINK_BUILD_DIR:-$FLEXLINK_ROOT/build}"
 JOBS="${FLEXLINK_JOBS:-$(nproc)}"
+export CCACHE_BASEDIR="$FLEXLINK_ROOT" CCACHE_NOHASHDIR=1
+CMAKE_LAUNCHER=()
+command -v ccache >/dev/null && CMAKE_LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then
-  cmake -S "$FLEXLINK_ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake -S "$FLEXLINK_ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" \
+        -DFLEXLINK_UNITY_BUILD=ON "${CMAKE_LAUNCHER[@]}" >/dev/null
 fi
 cmake --build "$BUILD_DIR" -j "$JOBS"

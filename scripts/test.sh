@@ -8,8 +8,11 @@ ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
 
 SAN_DIR="${FLEXLINK_SAN_BUILD_DIR:-$FLEXLINK_ROOT/build-sanitize}"
 if [ ! -f "$SAN_DIR/build.ninja" ]; then
-  cmake -S "$FLEXLINK_ROOT" -B "$SAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFLEXLINK_SANITIZE=ON \
-        -DFLEXLINK_BUILD_APPS=OFF >/dev/null
+  # -O1 with line tables (-g1, enough for the sanitizers' stack traces): at -O2 -g the instrumented Eigen code
+  # took three times as long to compile as the whole main build
+  cmake -S "$FLEXLINK_ROOT" -B "$SAN_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DFLEXLINK_SANITIZE=ON -DFLEXLINK_BUILD_APPS=OFF \
+        -DFLEXLINK_UNITY_BUILD=ON "${CMAKE_LAUNCHER[@]}" >/dev/null
 fi
 cmake --build "$SAN_DIR" -j "$JOBS" --target unit_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

@@ -12,7 +12,7 @@
 namespace flexlink {
 namespace {
 
-std::string num(double x) {
+std::string num9(double x) {  // 9 significant digits
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", x);
   return buf;
@@ -28,16 +28,16 @@ std::vector<LinkSection> checked_sections(const BeamParameters& p, const std::ve
   const std::string prefix = std::string(who) + ": ";
   auto fail = [&](const std::string& why) { throw InputError(prefix + why); };
   const double l = p.length;
-  if (!finite_positive(l)) fail("length = " + num(l) + " should be > 0");
-  if (!finite_nonnegative(p.hub_inertia)) fail("hub inertia = " + num(p.hub_inertia) + " should be >= 0");
-  if (!finite_nonnegative(p.tip_mass)) fail("tip mass = " + num(p.tip_mass) + " should be >= 0");
-  if (!finite_nonnegative(p.tip_inertia)) fail("tip inertia = " + num(p.tip_inertia) + " should be >= 0");
+  if (!finite_positive(l)) fail("length = " + num9(l) + " should be > 0");
+  if (!finite_nonnegative(p.hub_inertia)) fail("hub inertia = " + num9(p.hub_inertia) + " should be >= 0");
+  if (!finite_nonnegative(p.tip_mass)) fail("tip mass = " + num9(p.tip_mass) + " should be >= 0");
+  if (!finite_nonnegative(p.tip_inertia)) fail("tip inertia = " + num9(p.tip_inertia) + " should be >= 0");
   if (!std::isfinite(p.tip_first_moment) ||
       p.tip_first_moment * p.tip_first_moment > p.tip_mass * p.tip_inertia * (1 + 1e-12))
-    fail("tip first moment S = " + num(p.tip_first_moment) + " needs S^2 <= M_p J_p (a real rigid body)");
+    fail("tip first moment S = " + num9(p.tip_first_moment) + " needs S^2 <= M_p J_p (a real rigid body)");
   if (sections.empty()) {
-    if (!finite_positive(p.linear_density)) fail("linear density = " + num(p.linear_density) + " should be > 0");
-    if (!finite_positive(p.flexural_rigidity)) fail("EI = " + num(p.flexural_rigidity) + " should be > 0");
+    if (!finite_positive(p.linear_density)) fail("linear density = " + num9(p.linear_density) + " should be > 0");
+    if (!finite_positive(p.flexural_rigidity)) fail("EI = " + num9(p.flexural_rigidity) + " should be > 0");
     return {LinkSection{0.0, l, p.linear_density, p.flexural_rigidity}};
   }
   const double tol = 1e-9 * l;
@@ -46,23 +46,23 @@ std::vector<LinkSection> checked_sections(const BeamParameters& p, const std::ve
     const LinkSection& s = out[i];
     const std::string name = "section " + std::to_string(i);
     if (!std::isfinite(s.start) || !std::isfinite(s.end) || !(s.end > s.start))
-      fail(name + " [" + num(s.start) + ", " + num(s.end) + "]: end should be > start");
+      fail(name + " [" + num9(s.start) + ", " + num9(s.end) + "]: end should be > start");
     if (!finite_positive(s.linear_density))
-      fail(name + ": linear density = " + num(s.linear_density) + " should be > 0");
-    if (!finite_positive(s.flexural_rigidity)) fail(name + ": EI = " + num(s.flexural_rigidity) + " should be > 0");
+      fail(name + ": linear density = " + num9(s.linear_density) + " should be > 0");
+    if (!finite_positive(s.flexural_rigidity)) fail(name + ": EI = " + num9(s.flexural_rigidity) + " should be > 0");
     const double previous_end = i == 0 ? 0.0 : out[i - 1].end;
     const std::string previous = i == 0 ? "the joint (x = 0)" : "section " + std::to_string(i - 1) + " (ends at " +
-                                                                     num(previous_end) + ")";
+                                                                     num9(previous_end) + ")";
     const double gap = s.start - previous_end;
-    if (gap > tol) fail("gap of " + num(gap) + " m between " + previous + " and " + name + " (starts at " + num(s.start) + ")");
+    if (gap > tol) fail("gap of " + num9(gap) + " m between " + previous + " and " + name + " (starts at " + num9(s.start) + ")");
     if (gap < -tol)
-      fail(name + " (starts at " + num(s.start) + ") overlaps " + previous + " by " + num(-gap) + " m");
+      fail(name + " (starts at " + num9(s.start) + ") overlaps " + previous + " by " + num9(-gap) + " m");
     out[i].start = previous_end;  // snap: the sections are exactly contiguous from here on
   }
   const double over = out.back().end - l;
-  const std::string last = "section " + std::to_string(out.size() - 1) + " (ends at " + num(out.back().end) + ")";
-  if (over < -tol) fail("gap of " + num(-over) + " m between " + last + " and the tip (x = " + num(l) + ")");
-  if (over > tol) fail(last + " extends " + num(over) + " m beyond the tip (x = " + num(l) + ")");
+  const std::string last = "section " + std::to_string(out.size() - 1) + " (ends at " + num9(out.back().end) + ")";
+  if (over < -tol) fail("gap of " + num9(-over) + " m between " + last + " and the tip (x = " + num9(l) + ")");
+  if (over > tol) fail(last + " extends " + num9(over) + " m beyond the tip (x = " + num9(l) + ")");
   out.back().end = l;
   for (std::size_t i = 0; i < out.size(); ++i)
     if (!(out[i].end > out[i].start)) fail("section " + std::to_string(i) + " has no length");
@@ -188,7 +188,7 @@ FemModes::FemModes(const FemParameters& p, int count) : p_(p) {
       ++rigid;
       continue;
     }
-    if (w2 < 0.0) throw Error("fem modes: negative eigenvalue ω² = " + num(w2) + " (ill-conditioned data?)");
+    if (w2 < 0.0) throw Error("fem modes: negative eigenvalue ω² = " + num9(w2) + " (ill-conditioned data?)");
     Eigen::VectorXd z = scale.cwiseProduct(es.eigenvectors().col(i));
     if (pinned_tip) z = Z * z;
     Eigen::VectorXd v = T * z;  // nodal (w, w')

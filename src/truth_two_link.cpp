@@ -10,6 +10,7 @@
 #include "flexlink/error.hpp"
 #include "format.hpp"
 #include "truth_damping.hpp"
+#include "truth_gauss.hpp"
 
 namespace flexlink {
 
@@ -17,14 +18,10 @@ using detail::num;
 
 namespace {
 
-// 6-point Gauss-Legendre on [-1, 1] (exact to degree 11 on an element) and 3-point for the partial integrals
-// ∫N'N'ᵀ (degree 4), as the one-link truth.
-const double kG6x[6] = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
-                        0.2386191860831969,  0.6612093864662645,  0.9324695142031521};
-const double kG6w[6] = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
-                        0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
-const double kG3x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
-const double kG3w[3] = {5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0};
+using detail::kG6x;  // Gauss-Legendre tables (truth_gauss.hpp)
+using detail::kG6w;
+using detail::kG3x;
+using detail::kG3w;
 
 Eigen::Matrix2d rotation(double a) {
   Eigen::Matrix2d R;

@@ -6,15 +6,19 @@ include(GoogleTest)
 # out of the sanitizer pass (ctest -L unit -LE slow). One label: gtest_discover_tests flattens a list.
 set(FLEXLINK_SLOW_UNIT_TESTS test_truth_two_link test_geometric_stiffening)
 
+# The source tree's location, in one small object (support/paths.hpp): the test sources carry no absolute path,
+# so ccache reuses their objects between clones.
+add_library(flexlink_test_paths STATIC support/paths.cpp)
+target_include_directories(flexlink_test_paths PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(flexlink_test_paths PRIVATE
+  FLEXLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FLEXLINK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
 # One GoogleTest executable per tested header, all linked to the library.
 function(flexlink_add_gtest name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE flexlink::flexlink GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
-  target_compile_definitions(${name} PRIVATE
-    FLEXLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    FLEXLINK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   if(name IN_LIST FLEXLINK_SLOW_UNIT_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit_slow)
   else()
@@ -51,9 +55,8 @@ file(GLOB diag_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/diag/t
 foreach(src ${diag_test_sources})
   get_filename_component(stem ${src} NAME_WE)
   add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE flexlink::flexlink GTest::gtest GTest::gtest_main)
+  target_link_libraries(${stem} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
   target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${stem} PRIVATE -Wall -Wextra -Wpedantic)
-  target_compile_definitions(${stem} PRIVATE FLEXLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS diag TIMEOUT 600)
 endforeach()

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "support/paths.hpp"
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/io/scenario.hpp"
@@ -25,7 +26,7 @@ struct ProofCase {
   const char* nominal;
   std::vector<Truth> truth;  // empty: clean
 };
-const std::string kDir = std::string(FLEXLINK_SOURCE_DIR) + "/data/recordings/";
+const std::string kDir = test::source_dir() + "/data/recordings/";
 
 class Proof : public ::testing::TestWithParam<ProofCase> {};
 
@@ -126,7 +127,7 @@ TEST(MultipleShootingProof, CleanRecordingStaysOnTheMeasurement) {
 // this recording the gearbox spring's replay gives up (CV_TOO_MUCH_WORK): a candidate the integrator cannot
 // replay is rejected with the reason in its evidence, not fatal to the diagnosis.
 TEST(TwoLinkProof, NamesThePayloadAndRejectsAFailedReplay) {
-  const Scenario nominal = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/two_link_steel_strip.yaml");
+  const Scenario nominal = load_scenario(test::source_dir() + "/data/scenarios/two_link_steel_strip.yaml");
   const Recording rec = load_recording(kDir + "two_link_payload_mass.csv", nominal);
   const Diagnosis d = diagnose(nominal, rec);
   EXPECT_EQ(d.replay, ReplayMode::ClosedLoop);

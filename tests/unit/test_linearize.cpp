@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <random>
 
+#include "support/paths.hpp"
 #include "flexlink/dynamics/linear_link.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/multilink.hpp"
@@ -67,7 +68,7 @@ ArmSpec with(ArmSpec a, bool stiffening, InertiaApproximation approx = InertiaAp
 }
 
 Scenario scenario(const char* name) {
-  return load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/" + name);
+  return load_scenario(test::source_dir() + "/data/scenarios/" + name);
 }
 
 struct Rng {

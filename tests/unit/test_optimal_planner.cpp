@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 
+#include "support/paths.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/sim/simulate.hpp"
@@ -109,7 +110,7 @@ TEST(OptimalPlanner, MinimumTimeBetweenRigidBoundAndSmoothBangBang) {
 // residual tip deflection after T is the integrator's: < 1e-6 of the peak deflection at rtol 1e-10 (and it falls
 // with the tolerance: rtol 1e-12 gives less than a tenth of it). The hub ends at Δθ (1e-7 rad).
 TEST(OptimalPlanner, ResidualOnTheFullModelIsTheIntegratorsOnly) {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/deluca_panzer_2008.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/deluca_panzer_2008.yaml");
   s.trajectory = TrajectorySpec{};
   s.trajectory.kind = TrajectoryKind::Optimal;
   s.trajectory.objective = OptimalObjective::MinimumTime;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "support/paths.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/sim/simulate.hpp"
 #include "flexlink/traj/planner.hpp"
@@ -12,7 +13,7 @@ using namespace flexlink;
 
 namespace {
 Scenario deluca_panzer_plan() {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/deluca_panzer_2008.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/deluca_panzer_2008.yaml");
   s.sensors.clear();
   s.simulate.rtol = 1e-11;
   s.simulate.atol = 1e-13;
@@ -118,7 +119,7 @@ TEST(Planner, DampingAndFrictionArePlannedFor) {
 // full model, the tip follows the realisable reference θ_nr within 1 mrad (measured 0.83) but not the profile
 // itself (> 5 mrad: the non-minimum-phase price, 10.1 measured); a soft PD (kp 50, kd 1) follows θ_nr only to > 5 mrad.
 TEST(Planner, WienerFeedforwardScenarioTracksTheRealisableReference) {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/feliu_wiener_1992.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/feliu_wiener_1992.yaml");
   const WienerMotorPlan plan = wiener_feedforward_plan(s);
   const OneLinkPlant plant(s.arm);
   const WienerFeedforward ff(wiener_design(motor_angle_transfer(plant, 0.3048)),

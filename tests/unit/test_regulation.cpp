@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "support/paths.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/io/tables.hpp"
 #include "flexlink/sim/simulate.hpp"
@@ -11,7 +12,7 @@ using namespace flexlink;
 
 namespace {
 Scenario vertical() {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/vertical_two_link.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/vertical_two_link.yaml");
   s.simulate.duration = 25.0;
   s.simulate.output_rate = 20.0;
   s.simulate.rtol = 1e-10;
@@ -55,7 +56,7 @@ TEST(Regulation, PdWithGravityCompensationReachesStaticDeflection) {
 // frequencies of a clamped basis (the basis's own, 1e-10), and with joints free the unconstrained ones
 // when the basis is unconstrained (1e-10).
 TEST(Regulation, ArmFrequencyTable) {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/deluca_panzer_2008.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/deluca_panzer_2008.yaml");
   const auto plant = make_plant(s.arm);
   const Eigen::VectorXd q = Eigen::VectorXd::Zero(plant->dofs());
   const CsvTable free = arm_frequency_table(*plant, q, false);

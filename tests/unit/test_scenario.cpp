@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/paths.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/io/scenario.hpp"
 
@@ -20,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using flexlink::InputError;
 
-const fs::path kMalformedDir = fs::path(FLEXLINK_TEST_DATA_DIR) / "scenarios" / "malformed";
+const fs::path kMalformedDir = fs::path(flexlink::test::test_data_dir()) / "scenarios" / "malformed";
 
 //! A fresh folder under the system temp dir, removed with everything in it at the end of the test.
 class TempDir {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "support/paths.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/ident/truth_plant.hpp"
 #include "flexlink/modes/make_basis.hpp"
@@ -122,7 +123,7 @@ TEST(TruthPlant, ClampedFrequenciesConvergeToBetaL) {
 // Hub free (J_0 = 1.95e-3 kg m², M_p = 0.117 kg): the De Luca-Panzer frequencies 4.05, 12.34, 22.87 Hz within
 // 0.5 % (the scenario file), and the library's closed-form unconstrained modes within 1e-5.
 TEST(TruthPlant, FreeHubFrequenciesAreDeLucaPanzers) {
-  const Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/deluca_panzer_2008.yaml");
+  const Scenario s = load_scenario(test::source_dir() + "/data/scenarios/deluca_panzer_2008.yaml");
   const TruthPlant p(s.arm);
   const auto w = p.free_frequencies(3);
   const double published[3] = {4.05, 12.34, 22.87};

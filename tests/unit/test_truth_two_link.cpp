@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "support/paths.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/error.hpp"
@@ -487,7 +488,7 @@ TEST(TwoLinkTruth, FrequenciesMatchMultilinkLinearisation) {
 // 1's deformed tip), the elbow motor, the payload and the sensors (strain sign, the deformed tip normal, the
 // tip of each link) mean the same in both models.
 TEST(TwoLinkTruth, SensorsAgreeWithMultilinkModel) {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/two_link_steel_strip.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/two_link_steel_strip.yaml");
   s.controller = {};
   s.initial = {};
   s.simulate.duration = 1.5;
@@ -535,7 +536,7 @@ TEST(TwoLinkTruth, SensorsAgreeWithMultilinkModel) {
 // 0.05 kg (half the payload again) slows the motion: the RMS tip acceleration falls by 10 % to 30 % (measured in
 // the figure) and the truth's first free-joint frequency drops.
 TEST(TwoLinkTruth, RecordingWithPayloadEffect) {
-  Scenario s = load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/two_link_steel_strip.yaml");
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/two_link_steel_strip.yaml");
   s.simulate.duration = 1.2;
   TruthEffects nominal, heavy;
   nominal.default_noise = heavy.default_noise = true;
