@@ -1,5 +1,7 @@
 #include "linear_replay.hpp"
 
+#include "flexlink/io/make_controller.hpp"
+
 #include <Eigen/QR>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
@@ -134,8 +136,16 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   // closed loop: the PD's torques, computed sample by sample below
   std::vector<double> u_pd(closed_loop_ ? last : 0, 0.0);
   const std::vector<double>& u = closed_loop_ ? u_pd : u_rec;
-  const ControllerSpec& pd = model_.controller;
-  double enc_gain = 1.0, enc_bias = 0.0, y_prev = 0.0;
+  // the scenario's controller, its own copy for this run (run() may be called from several threads)
+  std::unique_ptr<Controller> controller;
+  Measurement m;
+  Eigen::VectorXd tau(1);
+  if (closed_loop_) {
+    controller = make_controller(model_.controller);
+    controller->reset(P);
+    size_measurement(*controller, P, m);
+  }
+  double enc_gain = 1.0, enc_bias = 0.0;
   for (const SensorSpec& sen : model_.sensors)
     if (sen.kind == SensorKind::JointAngle && sen.joint == 1) enc_gain = sen.gain, enc_bias = sen.bias;
   // command applied on [t_k + a, ...) with the delay: sample k − m − 1 before t_k + f·Ts, k − m after
@@ -172,12 +182,12 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
         }
       }
     }
-    if (closed_loop_) {  // the PD's sample k (as simulate(): on the calibrated encoder reading)
-      const double y = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;
-      double rate = enc_gain * (motor_ >= 0 ? x(motor_ + 1) : P.joint_rate(0, q, qd));
-      if (pd.rate_from_encoder) rate = k == first ? 0.0 : (y - y_prev) * pd.rate;
-      y_prev = y;
-      u_pd[k] = pd.kp[0] * ((pd.setpoint.empty() ? 0.0 : pd.setpoint[0]) - y) - pd.kd[0] * rate;
+    if (closed_loop_) {  // the controller's sample k (as simulate(): on the calibrated encoder reading)
+      m.t = rec_->t[k];
+      m.joint_angle(0) = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;
+      m.joint_rate(0) = enc_gain * (motor_ >= 0 ? x(motor_ + 1) : P.joint_rate(0, q, qd));
+      controller->update(m, tau);
+      u_pd[k] = tau(0);
       out[c][k] = u_pd[k];
     }
     if (k + 1 == last) break;

@@ -165,4 +165,28 @@ Eigen::VectorXd natural_frequencies_squared(const Plant& plant, const Eigen::Vec
   return es.eigenvalues();
 }
 
+Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector<double>& hub_angles, Eigen::VectorXd* q_eq) {
+  const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), g(nq), dq = Eigen::VectorXd::Zero(nq);
+  const Eigen::LDLT<Eigen::MatrixXd> Kdd(plant.stiffness_matrix().bottomRightCorner(ne, ne));
+  // Fixed point δ ← −K⁻¹ g_δ(θ, δ) with θ chosen so the hub angles are the set points; g_δ depends on δ
+  // only weakly (Property 6.5 to first order), so this contracts quickly.
+  for (int it = 0; it < 100; ++it) {
+    for (int j = 0; j < n; ++j) {
+      dq.setZero();
+      dq.tail(ne) = q.tail(ne);
+      q(j) = hub_angles.at(j) - plant.joint_angle(j, dq);
+    }
+    plant.gravity_vector(q, g);
+    const Eigen::VectorXd next = ne > 0 ? Eigen::VectorXd(-Kdd.solve(g.tail(ne))) : Eigen::VectorXd();
+    const double change = ne > 0 ? (next - q.tail(ne)).norm() : 0.0;
+    if (ne > 0) q.tail(ne) = next;
+    if (change <= 1e-14 * (1.0 + next.norm())) break;
+  }
+  plant.gravity_vector(q, g);
+  if (q_eq) *q_eq = q;
+  // Joint torques whose generalised forces balance g on the joint rows (the θ rows of Bᵀ are the identity).
+  return g.head(n);
+}
+
 }  // namespace flexlink

@@ -15,6 +15,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
+#include "flexlink/io/make_controller.hpp"
 #include "flexlink/traj/planner.hpp"
 
 namespace flexlink {
@@ -38,10 +39,12 @@ using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
 struct Integration {
   const Plant* plant = nullptr;
   const InputSignal* input = nullptr;
-  const ControllerSpec* controller = nullptr;
+  const std::vector<SensorSpec>* sensors = nullptr;
+  Controller* controller = nullptr;  // nullptr: open loop
+  bool continuous = false;           // the controller is evaluated in the right-hand side
   int n = 0, nq = 0;
   double segment_mid = 0.0;        // a time inside the current segment (piecewise-constant inputs)
-  Eigen::VectorXd u, u_ff, u_hold, qdd;
+  Eigen::VectorXd u, u_ff, u_hold, u_ctrl, qdd;
   // Drive states after q, q̇ (ActuatorSpec): per joint the lag state τ_a and the motor (θ_m, θ̇_m), or -1.
   std::vector<ActuatorSpec> act;
   std::vector<JointFrictionSpec> friction;
@@ -83,31 +86,71 @@ struct Integration {
   void torque(double t, const double* x, Eigen::VectorXd& out) {
     input->evaluate((input->piecewise_constant() ? segment_mid : t) - delay, u_ff);
     out = u_ff;
-    if (controller->kind == ControllerKind::JointPd) {
-      if (controller->rate > 0.0) {
-        out += u_hold;
-      } else {
-        for (int j = 0; j < n; ++j) out(j) += pd(j, t, x);
+    if (!controller) return;
+    if (continuous) {
+      measure(t, x, nullptr);
+      controller->update(m, u_ctrl);
+      out += u_ctrl;
+    } else {
+      out += u_hold;
+    }
+  }
+
+  // ---- sensors: each channel (sensor_columns order) as the scenario's sensors read the state ----------------
+  // What the controller reads from joint j's encoder: its joint_angle sensor's calibration applied.
+  std::vector<double> enc_gain, enc_bias;
+  Eigen::VectorXd u_saved, qdd_left;
+  std::vector<double> channel_value;  // every sensor channel, in sensor_columns() order
+  // The channels at state x; tip accelerations with the command `u_left` in force (the left limit at a sample).
+  void read_sensors(const double* x, const Eigen::VectorXd& u_left) {
+    Eigen::Map<const Eigen::VectorXd> q(x, nq), qd(x + nq, nq);
+    std::size_t c = 0;
+    bool have_acc = false;
+    for (const SensorSpec& sen : *sensors) {
+      auto put = [&](double value) { channel_value[c++] = sen.gain * value + sen.bias; };
+      switch (sen.kind) {
+        case SensorKind::JointAngle: put(encoder_angle(sen.joint - 1, x)); break;
+        case SensorKind::Strain: put(0.0 - sen.half_thickness * plant->curvature(sen.link - 1, sen.position, q)); break;
+        case SensorKind::TipAcceleration:
+          if (!have_acc) {  // with the command in force just before t
+            u_saved = u;
+            u = u_left;
+            joint_torques(x);
+            u = u_saved;
+            plant->forward_dynamics(q, qd, u_plant, qdd_left), have_acc = true;
+          }
+          put(plant->tip_normal_acceleration(sen.link - 1, q, qd, qdd_left));
+          break;
+        case SensorKind::TipPosition: {
+          const Eigen::Vector2d p = plant->point_position(sen.link - 1, plant->basis(sen.link - 1).length(), q);
+          put(p.x());
+          put(p.y());
+          break;
+        }
       }
     }
   }
-  Eigen::VectorXd ref_theta, ref_rate;  // moving reference, when the controller has one
-  Eigen::VectorXd u_gravity;            // (6.86) gravity torque at the set point, when compensated
-  // What the controller reads from joint j's encoder: its joint_angle sensor's calibration applied.
-  std::vector<double> enc_gain, enc_bias, enc_prev;
-  bool first_sample = true;
-  // (6.85) on the encoder's angle and rate; with a reference K_P (θ_d − θ) + K_D (θ̇_d − θ̇).
-  double pd(int j, double t, const double* x) {
-    double th_d = controller->setpoint[j], thd_d = 0.0;
-    if (controller->reference) {
-      controller->reference(t, ref_theta, ref_rate);
-      th_d = ref_theta(j);
-      thd_d = ref_rate(j);
+
+  // ---- the controller's measurement ------------------------------------------------------------------------
+  Measurement m;
+  ControllerReads reads;
+  std::vector<std::size_t> read_channel;  // index into channel_value of each channel the controller reads
+  // `u_left`: the command in force just before t (for a tip acceleration; nullptr inside the right-hand side,
+  // where the controller reads no acceleration).
+  void measure(double t, const double* x, const Eigen::VectorXd* u_left) {
+    m.t = t;
+    for (int j = 0; j < n; ++j) {
+      m.joint_angle(j) = enc_gain[j] * encoder_angle(j, x) + enc_bias[j];
+      m.joint_rate(j) = enc_gain[j] * encoder_rate(j, x);
     }
-    const double angle = enc_gain[j] * encoder_angle(j, x) + enc_bias[j];
-    double rate = enc_gain[j] * encoder_rate(j, x);
-    if (controller->rate_from_encoder) rate = first_sample ? 0.0 : (angle - enc_prev[j]) * controller->rate;
-    return controller->kp[j] * (th_d - angle) + controller->kd[j] * (thd_d - rate) + u_gravity(j);
+    if (reads.full_state) {
+      m.q = Eigen::Map<const Eigen::VectorXd>(x, nq);
+      m.qd = Eigen::Map<const Eigen::VectorXd>(x + nq, nq);
+    }
+    if (!read_channel.empty()) {
+      read_sensors(x, u_left ? *u_left : u);
+      for (std::size_t i = 0; i < read_channel.size(); ++i) m.sensors(static_cast<Eigen::Index>(i)) = channel_value[read_channel[i]];
+    }
   }
 };
 
@@ -161,30 +204,6 @@ std::vector<double> sized(const std::vector<double>& v, std::size_t n, const cha
 
 }  // namespace
 
-Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector<double>& hub_angles, Eigen::VectorXd* q_eq) {
-  const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), g(nq), dq = Eigen::VectorXd::Zero(nq);
-  const Eigen::LDLT<Eigen::MatrixXd> Kdd(plant.stiffness_matrix().bottomRightCorner(ne, ne));
-  // Fixed point δ ← −K⁻¹ g_δ(θ, δ) with θ chosen so the hub angles are the set points; g_δ depends on δ
-  // only weakly (Property 6.5 to first order), so this contracts quickly.
-  for (int it = 0; it < 100; ++it) {
-    for (int j = 0; j < n; ++j) {
-      dq.setZero();
-      dq.tail(ne) = q.tail(ne);
-      q(j) = hub_angles.at(j) - plant.joint_angle(j, dq);
-    }
-    plant.gravity_vector(q, g);
-    const Eigen::VectorXd next = ne > 0 ? Eigen::VectorXd(-Kdd.solve(g.tail(ne))) : Eigen::VectorXd();
-    const double change = ne > 0 ? (next - q.tail(ne)).norm() : 0.0;
-    if (ne > 0) q.tail(ne) = next;
-    if (change <= 1e-14 * (1.0 + next.norm())) break;
-  }
-  plant.gravity_vector(q, g);
-  if (q_eq) *q_eq = q;
-  // Joint torques whose generalised forces balance g on the joint rows (the θ rows of Bᵀ are the identity).
-  return g.head(n);
-}
-
 std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors) {
   std::vector<std::string> names;
   for (const SensorSpec& s : sensors) {
@@ -218,6 +237,43 @@ std::vector<std::string> output_columns(const Plant& plant, const std::vector<Se
   return c;
 }
 
+// ---- typed views of the table (columns: t, θ…, θ̇…, δ…, δ̇…, τ…, tip_x, tip_y, sensors, energies) ----------
+namespace {
+Eigen::MatrixXd columns_of(const CsvTable& table, const std::vector<std::size_t>& cols) {
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(table.rows()), static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t c = 0; c < cols.size(); ++c)
+    for (std::size_t r = 0; r < table.rows(); ++r) m(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = table.columns[cols[c]][r];
+  return m;
+}
+// Column of q_i (qd: of q̇_i) for n joints and nq coordinates.
+std::size_t q_column(int i, int n, int nq, bool rate) {
+  const int ne = nq - n;
+  return static_cast<std::size_t>(i < n ? 1 + (rate ? n : 0) + i : 1 + 2 * n + (rate ? ne : 0) + (i - n));
+}
+}  // namespace
+
+Eigen::VectorXd SimulationResult::t() const { return columns_of(table, {0}).col(0); }
+Eigen::MatrixXd SimulationResult::q() const {
+  std::vector<std::size_t> c;
+  for (int i = 0; i < dofs; ++i) c.push_back(q_column(i, joints, dofs, false));
+  return columns_of(table, c);
+}
+Eigen::MatrixXd SimulationResult::qd() const {
+  std::vector<std::size_t> c;
+  for (int i = 0; i < dofs; ++i) c.push_back(q_column(i, joints, dofs, true));
+  return columns_of(table, c);
+}
+Eigen::MatrixXd SimulationResult::u() const {
+  std::vector<std::size_t> c;
+  for (int j = 0; j < joints; ++j) c.push_back(static_cast<std::size_t>(1 + 2 * dofs + j));
+  return columns_of(table, c);
+}
+Eigen::MatrixXd SimulationResult::sensors() const {
+  std::vector<std::size_t> c;
+  for (std::size_t k = 0; k < sensor_channels; ++k) c.push_back(static_cast<std::size_t>(1 + 2 * dofs + joints + 2) + k);
+  return columns_of(table, c);
+}
+
 SimulationResult simulate(const Scenario& scenario) { return simulate(*make_plant(scenario.arm), scenario); }
 
 SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
@@ -228,8 +284,23 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     apply_plan(plan_torque(scenario), planned);
   }
   const Scenario& s = planned.trajectory.kind != TrajectoryKind::None ? planned : scenario;
+  const std::unique_ptr<Controller> controller = make_controller(s.controller);
+  return simulate(plant, simulation_setup(s), controller.get());
+}
+
+SimulationSetup simulation_setup(const Scenario& s) {
+  SimulationSetup setup;
+  setup.initial = s.initial;
+  setup.input = s.input;
+  setup.sensors = s.sensors;
+  setup.options = s.simulate;
+  setup.energy = s.output.energy;
+  return setup;
+}
+
+SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controller* controller) {
   const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
-  const SimulationOptions& opt = s.simulate;
+  const SimulationOptions& opt = s.options;
   if (!(opt.duration > 0.0) || !(opt.output_rate > 0.0) || !(opt.rtol > 0.0) || !(opt.atol > 0.0))
     throw InputError("simulate: duration, output_rate, rtol and atol must be > 0");
 
@@ -253,9 +324,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
       throw InputError("joints[" + std::to_string(j) + "].actuator.delay: every joint must have the same delay");
   }
   in.delay = in.act.empty() ? 0.0 : in.act[0].delay;
-  if (s.controller.rate_from_encoder && !(s.controller.rate > 0.0))
-    throw InputError("controller.derivative: backward_difference needs a sampled controller (rate > 0)");
-  if (in.delay > 0.0 && s.controller.kind != ControllerKind::None)
+  if (in.delay > 0.0 && controller)
     throw InputError("joints[0].actuator.delay: a delay acts on the open-loop input only; remove the controller or the delay");
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(in.nx);
   const auto th = sized(s.initial.theta, n, "initial.theta"), thd = sized(s.initial.theta_dot, n, "initial.theta_dot");
@@ -266,31 +335,41 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     if (const int m = in.motor_index[j]; m >= 0)
       x0(m) = plant.joint_angle(j, x0.head(nq)), x0(m + 1) = plant.joint_rate(j, x0.head(nq), x0.segment(nq, nq));
 
-  // ---- input, controller, sensors -----------------------------------------------------------------
+  // ---- input, sensors, controller -----------------------------------------------------------------
   const InputSignal input(s.input, n);
-  ControllerSpec ctrl = s.controller;
-  if (ctrl.kind == ControllerKind::JointPd) {
-    ctrl.kp = sized(ctrl.kp, n, "controller.kp");
-    ctrl.kd = sized(ctrl.kd, n, "controller.kd");
-    ctrl.setpoint = sized(ctrl.setpoint, n, "controller.setpoint");
-  }
   for (const SensorSpec& sen : s.sensors) {
     const int index = sen.kind == SensorKind::JointAngle ? sen.joint : sen.link;
     if (index < 1 || index > n) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(index) + " out of range");
   }
-
   in.plant = &plant;
   in.input = &input;
-  in.controller = &ctrl;
+  in.sensors = &s.sensors;
+  const std::vector<std::string> channels = sensor_columns(s.sensors);
+  in.channel_value.assign(channels.size(), 0.0);
+  in.qdd_left = Eigen::VectorXd::Zero(nq);
   in.enc_gain.assign(n, 1.0);
   in.enc_bias.assign(n, 0.0);
-  in.enc_prev.assign(n, 0.0);
   for (const SensorSpec& sen : s.sensors)
     if (sen.kind == SensorKind::JointAngle) in.enc_gain[sen.joint - 1] = sen.gain, in.enc_bias[sen.joint - 1] = sen.bias;
-  in.u = in.u_ff = in.u_hold = in.ref_theta = in.ref_rate = in.u_gravity = in.u_plant = Eigen::VectorXd::Zero(n);
-  if (ctrl.kind == ControllerKind::JointPd && ctrl.gravity_compensation) {
-    if (ctrl.reference) throw InputError("controller.gravity_compensation: needs a constant set point (no trajectory)");
-    in.u_gravity = equilibrium_gravity_torque(plant, ctrl.setpoint);
+  in.u = in.u_ff = in.u_hold = in.u_ctrl = in.u_plant = Eigen::VectorXd::Zero(n);
+  double ctrl_rate = 0.0;
+  if (controller) {
+    check_controller(*controller, channels);
+    in.controller = controller;
+    in.reads = controller->reads();
+    ctrl_rate = controller->rate();
+    in.continuous = !(ctrl_rate > 0.0);
+    for (const std::string& name : in.reads.sensors) {
+      const std::size_t c = static_cast<std::size_t>(std::find(channels.begin(), channels.end(), name) - channels.begin());
+      if (in.continuous)
+        for (const SensorSpec& sen : s.sensors)
+          if (sen.kind == SensorKind::TipAcceleration && sen.name == name)
+            throw InputError("controller '" + controller->name() + "': a continuous law cannot read the tip acceleration '" +
+                             name + "' (it depends on the torque the law makes); sample it (rate > 0)");
+      in.read_channel.push_back(c);
+    }
+    controller->reset(plant);
+    size_measurement(*controller, plant, in.m);
   }
   in.qdd = Eigen::VectorXd::Zero(nq);
 
@@ -299,9 +378,9 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   const long n_out = static_cast<long>(std::floor(T * opt.output_rate * (1.0 + 1e-12)));
   std::vector<double> events = input.breakpoints(T);
   for (double& e : events) e += in.delay;
-  if (ctrl.kind == ControllerKind::JointPd && ctrl.rate > 0.0) {
-    const long n_ctrl = static_cast<long>(std::floor(T * ctrl.rate * (1.0 + 1e-12)));
-    for (long k = 1; k <= n_ctrl; ++k) events.push_back(k / ctrl.rate);
+  if (controller && ctrl_rate > 0.0) {
+    const long n_ctrl = static_cast<long>(std::floor(T * ctrl_rate * (1.0 + 1e-12)));
+    for (long k = 1; k <= n_ctrl; ++k) events.push_back(k / ctrl_rate);
   }
   events.push_back(T);
   std::sort(events.begin(), events.end());
@@ -341,14 +420,17 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   // ---- output table -------------------------------------------------------------------------------
   SimulationResult result;
   CsvTable& table = result.table;
-  table.names = output_columns(plant, s.sensors, s.output.energy);
+  table.names = output_columns(plant, s.sensors, s.energy);
   table.columns.assign(table.names.size(), {});
   for (auto& col : table.columns) col.reserve(static_cast<std::size_t>(n_out) + 1);
+  result.joints = n;
+  result.dofs = nq;
+  result.sensor_channels = channels.size();
   const double tip_l = plant.basis(n - 1).length();
 
   // Row at t: `u_left` is the torque in force just before t (for the acceleration sensor), `in.u`
   // after the sample at t has been applied.
-  Eigen::VectorXd u_left(n), qdd_left(nq);
+  Eigen::VectorXd u_left(n);
   auto record = [&](double t) {
     const auto q = x.head(nq), qd = x.segment(nq, nq);
     const double* xp = x.data();
@@ -363,47 +445,30 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     const Eigen::Vector2d tip = plant.point_position(n - 1, tip_l, q);
     table.columns[c++].push_back(tip.x());
     table.columns[c++].push_back(tip.y());
-    bool have_acc = false;
-    for (const SensorSpec& sen : s.sensors) {
-      auto put = [&](double value) { table.columns[c++].push_back(sen.gain * value + sen.bias); };
-      switch (sen.kind) {
-        case SensorKind::JointAngle: put(in.encoder_angle(sen.joint - 1, xp)); break;
-        case SensorKind::Strain: put(0.0 - sen.half_thickness * plant.curvature(sen.link - 1, sen.position, q)); break;
-        case SensorKind::TipAcceleration:
-          if (!have_acc) {  // with the command in force just before t
-            const Eigen::VectorXd u_right = in.u;
-            in.u = u_left;
-            in.joint_torques(xp);
-            in.u = u_right;
-            plant.forward_dynamics(q, qd, in.u_plant, qdd_left), have_acc = true;
-          }
-          put(plant.tip_normal_acceleration(sen.link - 1, q, qd, qdd_left));
-          break;
-        case SensorKind::TipPosition: {
-          const Eigen::Vector2d p = plant.point_position(sen.link - 1, plant.basis(sen.link - 1).length(), q);
-          put(p.x());
-          put(p.y());
-          break;
-        }
-      }
-    }
-    if (s.output.energy) {
+    in.read_sensors(xp, u_left);
+    for (double v : in.channel_value) table.columns[c++].push_back(v);
+    if (s.energy) {
       table.columns[c++].push_back(plant.kinetic_energy(q, qd));
       table.columns[c++].push_back(plant.potential_energy(q));
     }
+  };
+  // A controller sample at t: the held torque for the next period (the left limit `u_left` is in force).
+  auto sample_controller = [&](double t) {
+    in.measure(t, x.data(), &u_left);
+    in.controller->update(in.m, in.u_hold);
   };
 
   // t = 0: nothing applied before (a continuous-time law is its own left limit).
   double t = 0.0;
   in.segment_mid = 0.5 * ev.front();
   u_left.setZero();
-  if (ctrl.kind == ControllerKind::JointPd) {
-    for (int j = 0; j < n; ++j) {
-      if (ctrl.rate > 0.0) in.u_hold(j) = in.pd(j, 0.0, x.data());
-      else u_left(j) = in.pd(j, 0.0, x.data());
-      in.enc_prev[j] = in.enc_gain[j] * in.encoder_angle(j, x.data()) + in.enc_bias[j];
+  if (controller) {
+    if (in.continuous) {
+      in.measure(0.0, x.data(), &u_left);
+      controller->update(in.m, u_left);
+    } else {
+      sample_controller(0.0);
     }
-    in.first_sample = false;
   }
   long next_out = 0;
   auto out_time = [&](long k) { return static_cast<double>(k) / opt.output_rate; };
@@ -436,13 +501,8 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     t = t_seg_end;
     in.torque(t, x.data(), u_left);  // left limit: still the old segment
     // Apply the sample at t_seg_end: controller update and the next segment's input value.
-    const bool ctrl_sample = ctrl.kind == ControllerKind::JointPd && ctrl.rate > 0.0 &&
-                             std::abs(t * ctrl.rate - std::round(t * ctrl.rate)) < 1e-9;
-    if (ctrl_sample)
-      for (int j = 0; j < n; ++j) {
-        in.u_hold(j) = in.pd(j, t, x.data());
-        in.enc_prev[j] = in.enc_gain[j] * in.encoder_angle(j, x.data()) + in.enc_bias[j];
-      }
+    const bool ctrl_sample = controller && ctrl_rate > 0.0 && std::abs(t * ctrl_rate - std::round(t * ctrl_rate)) < 1e-9;
+    if (ctrl_sample) sample_controller(t);
     const double next_end = e + 1 < ev.size() ? ev[e + 1] : T;
     in.segment_mid = 0.5 * (t + next_end);
     if (next_out <= n_out && std::abs(out_time(next_out) - t) <= 1e-12 * std::max(1.0, T)) {

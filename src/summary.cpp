@@ -1,6 +1,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "flexlink/io/make_controller.hpp"
 #include "flexlink/sim/simulate.hpp"
 
 namespace flexlink {
@@ -42,13 +43,8 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
     case InputKind::File: o << "torque replayed from " << s.input.file << (s.input.interpolation == Interpolation::Zoh ? " (zoh)" : " (linear)"); break;
   }
   o << "; controller: ";
-  if (s.controller.kind == ControllerKind::JointPd) {
-    o << "joint PD (kp " << s.controller.kp.at(0) << ", kd " << s.controller.kd.at(0) << ", setpoint " << s.controller.setpoint.at(0) << " rad";
-    if (s.controller.rate > 0.0) o << ", sampled at " << s.controller.rate << " Hz";
-    o << ")";
-  } else {
-    o << "none";
-  }
+  if (const auto controller = make_controller(s.controller)) o << controller->describe();
+  else o << "none";
   const CsvTable& t = r.table;
   o << ". Integrated with " << to_string(s.simulate.integrator) << " (rtol " << s.simulate.rtol << ", atol "
     << s.simulate.atol << "): " << r.stats.steps << " steps, " << r.stats.rhs_evaluations << " right-hand sides, "

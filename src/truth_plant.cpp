@@ -21,6 +21,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/ident/truth_two_link.hpp"
+#include "flexlink/io/make_controller.hpp"
 #include "flexlink/model/plant.hpp"
 #include "flexlink/sim/input_signal.hpp"
 #include "flexlink/sim/simulate.hpp"
@@ -1126,21 +1127,30 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
 
   // ---- commands: open-loop input and/or joint PD --------------------------------------------------------
   const InputSignal input(s.input, nj);
-  const ControllerSpec& ctrl = s.controller;
-  const bool pd = ctrl.kind == ControllerKind::JointPd;
-  JointValues kp{}, kd{}, setpoint{}, u_gravity{};
-  for (int j = 0; j < nj; ++j) {
-    kp[j] = pd ? entry(ctrl.kp, j) : 0.0;
-    kd[j] = pd ? entry(ctrl.kd, j) : 0.0;
-    setpoint[j] = pd ? entry(ctrl.setpoint, j) : 0.0;
-  }
-  if (pd && ctrl.gravity_compensation) {
-    if (ctrl.reference) throw InputError("controller.gravity_compensation: needs a constant set point (no trajectory)");
-    const Eigen::VectorXd ug = equilibrium_gravity_torque(*make_plant(s.arm), std::vector<double>(setpoint.begin(), setpoint.begin() + nj));  // the controller's own model
-    for (int j = 0; j < nj; ++j) u_gravity[j] = ug(j);
-  }
+  // The scenario's controller, sampled at its rate (a continuous law at the output rate), on the measured
+  // encoders; its rate the encoders' backward difference unless TruthOptions::rate_from_encoder is off. It is
+  // reset on the scenario's modal model (its gravity compensation is the controller's own model's).
+  ControllerSpec ctrl = s.controller;
+  const bool pd = ctrl.kind != ControllerKind::None;
   const double rc = pd && ctrl.rate > 0.0 ? ctrl.rate : ro;
-  Eigen::VectorXd u_ff(nj), ref_th(nj), ref_rate(nj);
+  ctrl.rate = rc;
+  ctrl.rate_from_encoder = opt.rate_from_encoder;
+  const std::unique_ptr<Controller> controller = make_controller(ctrl);
+  Measurement meas;
+  std::vector<std::size_t> read_channel;
+  std::unique_ptr<Plant> controller_model;
+  if (controller) {
+    std::vector<std::string> names;
+    for (const Channel& c : channels) names.push_back(c.name);
+    check_controller(*controller, names, false);
+    for (const std::string& name : controller->reads().sensors)
+      read_channel.push_back(static_cast<std::size_t>(
+          std::find_if(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == name; }) - channels.begin()));
+    controller_model = make_plant(s.arm);
+    controller->reset(*controller_model);
+    size_measurement(*controller, *controller_model, meas);
+  }
+  Eigen::VectorXd u_ff(nj), tau_c(nj);
 
   // ---- events: commands k/rc, outputs j/ro, applications k/rc + delay ------------------------------------
   struct Event {
@@ -1299,7 +1309,7 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   };
 
   std::deque<JointValues> pending;  // commands issued, not yet applied
-  JointValues command{}, y_prev{};
+  JointValues command{};
   double t = 0.0;
   long stats_steps = 0;
   auto accumulate = [&]() {
@@ -1320,20 +1330,14 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
     if (ev.cmd >= 0) {
       if (pd) {
         input.evaluate(ev.t, u_ff);
-        if (ctrl.reference) ctrl.reference(ev.t, ref_th, ref_rate);
+        meas.t = ev.t;
         for (int j = 0; j < nj; ++j) {
-          double th_d = setpoint[j], thd_d = 0.0;
-          if (ctrl.reference) {
-            th_d = ref_th(j);
-            thd_d = ref_rate(j);
-          }
-          const double y_enc = encoder[j] >= 0 ? measured[encoder[j]] : joint_angle(x, j);
-          double rate = 0.0;
-          if (opt.rate_from_encoder) rate = ev.cmd > 0 ? (y_enc - y_prev[j]) * rc : 0.0;
-          else rate = joint_rate(x, j);
-          y_prev[j] = y_enc;
-          command[j] = u_ff(j) + kp[j] * (th_d - y_enc) + kd[j] * (thd_d - rate) + u_gravity[j];
+          meas.joint_angle(j) = encoder[j] >= 0 ? measured[encoder[j]] : joint_angle(x, j);
+          meas.joint_rate(j) = joint_rate(x, j);
         }
+        for (std::size_t i = 0; i < read_channel.size(); ++i) meas.sensors(static_cast<Eigen::Index>(i)) = measured[read_channel[i]];
+        controller->update(meas, tau_c);
+        for (int j = 0; j < nj; ++j) command[j] = u_ff(j) + tau_c(j);
       } else {
         command = open_cmd[ev.cmd];
       }

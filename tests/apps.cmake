@@ -46,7 +46,21 @@ endforeach()
 add_test(NAME packaging.find_package
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/packaging
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/packaging -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/packaging_test.cmake)
-set_tests_properties(packaging.find_package PROPERTIES LABELS packaging TIMEOUT 600)
+set_tests_properties(packaging.find_package PROPERTIES LABELS packaging TIMEOUT 600 FIXTURES_SETUP flexlink_installed)
+
+# The examples (examples/NN_*.cpp) built against that installed package, then each run from a scratch folder.
+set(EXAMPLES_BUILD ${CMAKE_CURRENT_BINARY_DIR}/examples)
+add_test(NAME examples.build
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}/examples -DWORK_DIR=${EXAMPLES_BUILD}
+          -DPREFIX=${CMAKE_CURRENT_BINARY_DIR}/packaging/prefix -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/examples_build.cmake)
+set_tests_properties(examples.build PROPERTIES LABELS packaging TIMEOUT 600 FIXTURES_REQUIRED flexlink_installed
+                                               FIXTURES_SETUP flexlink_examples)
+file(GLOB example_sources ${PROJECT_SOURCE_DIR}/examples/[0-9][0-9]_*.cpp)
+foreach(src ${example_sources})
+  get_filename_component(stem ${src} NAME_WE)
+  add_test(NAME examples.${stem} COMMAND ${EXAMPLES_BUILD}/example_${stem} WORKING_DIRECTORY ${EXAMPLES_BUILD})
+  set_tests_properties(examples.${stem} PROPERTIES LABELS packaging TIMEOUT 300 FIXTURES_REQUIRED flexlink_examples)
+endforeach()
 
 # A failure while running: exit 1, one line with the simulated time, no CSV.
 flexlink_app_test(app.flexsim.solver_failure -DCMD=$<TARGET_FILE:flexsim>

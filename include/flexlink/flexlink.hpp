@@ -2,14 +2,20 @@
 /// \file flexlink.hpp
 /// Umbrella header: everything a C++ user of flexlink needs.
 
+#include "flexlink/control/controller.hpp"
+#include "flexlink/control/joint_pd.hpp"
 #include "flexlink/dynamics/linear_link.hpp"
+#include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/dynamics/transfer.hpp"
+#include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/recording.hpp"
+#include "flexlink/ident/report.hpp"
 #include "flexlink/io/tables.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
+#include "flexlink/io/make_controller.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/model/arm.hpp"
 #include "flexlink/model/plant.hpp"

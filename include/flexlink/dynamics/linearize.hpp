@@ -13,6 +13,7 @@
 /// JointSpec::actuator (delay, lag, dead zone, joint spring) is not part of the plant and is not linearised.
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "flexlink/model/plant.hpp"
 
@@ -26,6 +27,13 @@ Eigen::MatrixXd gravity_jacobian(const Plant& plant, const Eigen::VectorXd& q);
 //! flexible equations after the joint torque u_d = g_θ(q_d) is eliminated, K δ_d + g_δ(θ, δ_d) = B_δᵀ g_θ(θ, δ_d)
 //! ((6.86) for hub-frame bases, where B_δ = 0), by Newton's method on ∂g/∂q (to 1e-14 relative).
 Eigen::VectorXd static_equilibrium(const Plant& plant, const Eigen::VectorXd& theta);
+
+//! The joint torques u_d = g_θ(q_d) that hold the arm at hub angles θ_d (what the joint encoders read,
+//! Plant::joint_angle) with its static deflection δ_d solving K δ_d + g_δ(θ_d, δ_d) = 0 (6.86), by a fixed point;
+//! q_d is returned in `q_eq` when given. The joint PD's gravity compensation. It ignores the flexible rows of Bᵀ
+//! (exact for hub-frame bases; static_equilibrium() keeps them for pinned bases — one owner is still to come).
+Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector<double>& hub_angles,
+                                           Eigen::VectorXd* q_eq = nullptr);
 
 //! The linear model about an equilibrium.
 struct Linearization {

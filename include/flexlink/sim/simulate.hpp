@@ -1,9 +1,10 @@
 #pragma once
 /// \file simulate.hpp
 /// Time simulation of a Plant with SUNDIALS CVODE (BDF + dense Newton, or Adams + fixed point), an
-/// open-loop input, a joint PD (6.85) — continuous, or sampled at `rate` with zero-order hold — and the
-/// scenario's sensors, sampled on a uniform output grid. The integrator is restarted (CVodeReInit) at
-/// every input discontinuity and controller sample, so no step straddles a jump of u.
+/// open-loop input, any Controller (flexlink/control/controller.hpp) — continuous, evaluated in the
+/// right-hand side, or sampled at its rate with zero-order hold — and sensors, sampled on a uniform output
+/// grid. The integrator is restarted (CVodeReInit) at every input discontinuity and controller sample, so no
+/// step straddles a jump of u.
 ///
 /// Sampling convention (DESIGN.md): the row at t_k holds the state at t_k, `tau` is the torque applied
 /// from t_k on, and sensors are read just before input sample k is applied (tip acceleration uses the
@@ -11,6 +12,8 @@
 
 #include <string>
 
+#include "flexlink/control/controller.hpp"
+#include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/model/plant.hpp"
@@ -27,20 +30,46 @@ struct SimulationStats {
 struct SimulationResult {
   CsvTable table;  //!< columns per DESIGN.md: t, theta…, dtheta…, delta…, ddelta…, tau…, tip_x, tip_y, sensors, energies
   SimulationStats stats;
+  int joints = 0, dofs = 0;         //!< of the simulated plant
+  std::size_t sensor_channels = 0;  //!< sensor columns (after tip_y)
+
+  //! The output times t_k (rows).
+  Eigen::VectorXd t() const;
+  //! q(t_k): rows × dofs, in the order of q (θ…, δ…).
+  Eigen::MatrixXd q() const;
+  //! q̇(t_k): rows × dofs.
+  Eigen::MatrixXd qd() const;
+  //! The commanded joint torques from t_k on (input + controller): rows × joints.
+  Eigen::MatrixXd u() const;
+  //! The sensor channels (sensor_columns() order): rows × sensor_channels.
+  Eigen::MatrixXd sensors() const;
 };
 
-//! Simulates `plant` under the scenario's initial state, input, controller, sensors and `simulate`
-//! options (the scenario's arm is not used: the plant carries its own). Throws InputError for sizes that
-//! do not match the plant and SolverError (with the simulated time) when CVODE fails.
+//! What a simulation needs besides the plant and the controller.
+struct SimulationSetup {
+  InitialSpec initial;              //!< q(0), q̇(0); empty vectors are zeros
+  InputSpec input;                  //!< open-loop torque, added to the controller's
+  std::vector<SensorSpec> sensors;  //!< recorded channels (and what a controller may read)
+  SimulationOptions options;        //!< duration, integrator, tolerances, output rate
+  bool energy = false;              //!< add kinetic_energy and potential_energy columns
+};
+
+//! Simulates `plant` from `setup` under `controller` (nullptr: open loop), which is reset() first and then
+//! driven as controller.hpp says. The arm's drive (JointSpec::actuator) passes the command to the joints.
+//! Throws InputError for sizes that do not match the plant or a controller that reads what the setup does not
+//! measure, and SolverError (with the simulated time) when CVODE fails.
+SimulationResult simulate(const Plant& plant, const SimulationSetup& setup, Controller* controller = nullptr);
+
+//! The scenario's initial state, input, sensors, `simulate` options and output.energy as a setup.
+SimulationSetup simulation_setup(const Scenario& scenario);
+
+//! Simulates `plant` under the scenario: its trajectory (planned, as feedforward and the controller's
+//! reference), its controller (make_controller()) and simulation_setup() (the scenario's arm is not used:
+//! the plant carries its own).
 SimulationResult simulate(const Plant& plant, const Scenario& scenario);
 
 //! Builds the plant from `scenario.arm` and simulates it.
 SimulationResult simulate(const Scenario& scenario);
-
-//! The joint torques u_d = g_θ(q_d) that hold the arm at hub angles θ_d with its static deflection
-//! δ_d solving K δ_d + g_δ(θ_d, δ_d) = 0 (6.86); q_d is returned in `q_eq` when given.
-Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector<double>& hub_angles,
-                                           Eigen::VectorXd* q_eq = nullptr);
 
 //! The channel names a scenario's sensors produce (NAME, or NAME_x and NAME_y for tip_position).
 std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors);

@@ -1,0 +1,320 @@
+// The control layer (control/controller.hpp): a user-written Controller plugged into simulate(), the built-in
+// JointPd through the same interface, state feedback on linearize()'s (A, B), and the hosts' checks.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "flexlink/control/joint_pd.hpp"
+#include "flexlink/dynamics/linearize.hpp"
+#include "flexlink/error.hpp"
+#include "flexlink/ident/truth_plant.hpp"
+#include "flexlink/io/make_controller.hpp"
+#include "flexlink/sim/simulate.hpp"
+#include "support/arms.hpp"
+
+namespace flexlink {
+namespace {
+
+// The PD law (6.85) written as a user would: sampled at `rate`, true joint rate, constant set point.
+class MyPd : public Controller {
+ public:
+  MyPd(double kp, double kd, double setpoint, double rate) : kp_(kp), kd_(kd), sp_(setpoint), rate_(rate) {}
+  std::string name() const override { return "my_pd"; }
+  double rate() const override { return rate_; }
+  ControllerReads reads() const override {
+    ControllerReads r;
+    r.joint_angles = r.joint_rates = true;
+    return r;
+  }
+  void reset(const Plant&) override {}
+  void update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) override {
+    tau(0) = kp_ * (sp_ - m.joint_angle(0)) + kd_ * (0.0 - m.joint_rate(0)) + 0.0;
+  }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<MyPd>(*this); }
+
+ private:
+  double kp_, kd_, sp_, rate_;
+};
+
+// Full-state feedback τ = u_d − K (x − x_d), x = (q, q̇), on the model's state.
+class StateFeedback : public Controller {
+ public:
+  StateFeedback(Eigen::MatrixXd K, Eigen::VectorXd x_d, double rate) : K_(std::move(K)), x_d_(std::move(x_d)), rate_(rate) {}
+  std::string name() const override { return "state_feedback"; }
+  double rate() const override { return rate_; }
+  ControllerReads reads() const override {
+    ControllerReads r;
+    r.full_state = true;
+    return r;
+  }
+  void reset(const Plant& plant) override { x_ = Eigen::VectorXd::Zero(2 * plant.dofs()); }
+  void update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) override {
+    x_ << m.q, m.qd;
+    tau.noalias() = -K_ * (x_ - x_d_);
+  }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<StateFeedback>(*this); }
+
+ private:
+  Eigen::MatrixXd K_;
+  Eigen::VectorXd x_d_, x_;
+  double rate_;
+};
+
+// Reads a named sensor channel and keeps what it saw (to compare with the recorded column).
+class SensorLogger : public Controller {
+ public:
+  explicit SensorLogger(std::string channel, double rate = 100.0) : channel_(std::move(channel)), rate_(rate) {}
+  std::string name() const override { return "sensor_logger"; }
+  double rate() const override { return rate_; }
+  ControllerReads reads() const override {
+    ControllerReads r;
+    r.sensors = {channel_};
+    return r;
+  }
+  void reset(const Plant&) override { seen.clear(); }
+  void update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) override {
+    seen.emplace_back(m.t, m.sensors(0));
+    tau(0) = 0.05 * std::sin(20.0 * m.t);  // something to make the arm move
+  }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<SensorLogger>(*this); }
+  std::vector<std::pair<double, double>> seen;
+
+ private:
+  std::string channel_;
+  double rate_;
+};
+
+Scenario default_like() {
+  Scenario s;
+  s.name = "controller_test";
+  s.arm = test::deluca_panzer(3, BasisKind::Unconstrained, 0.01);
+  s.controller.kind = ControllerKind::JointPd;
+  s.controller.kp = {1.0};
+  s.controller.kd = {0.5};
+  s.controller.setpoint = {0.5};
+  s.controller.rate = 1000.0;
+  SensorSpec strain;
+  strain.name = "strain_base";
+  strain.kind = SensorKind::Strain;
+  strain.position = 0.02;
+  strain.half_thickness = 0.0005;
+  SensorSpec acc;
+  acc.name = "tip_acc";
+  acc.kind = SensorKind::TipAcceleration;
+  s.sensors = {strain, acc};
+  s.simulate.duration = 2.0;
+  return s;
+}
+
+double max_relative_difference(const CsvTable& a, const CsvTable& b) {
+  EXPECT_EQ(a.names, b.names);
+  double worst = 0.0;
+  for (std::size_t c = 0; c < a.columns.size(); ++c) {
+    double range = 0.0;
+    for (double v : a.columns[c]) range = std::max(range, std::abs(v));
+    for (std::size_t r = 0; r < a.rows(); ++r)
+      worst = std::max(worst, std::abs(a.columns[c][r] - b.columns[c][r]) / std::max(range, 1e-300));
+  }
+  return worst;
+}
+
+// |w(ℓ)| of the one-link arm relative to the rigid line of joint 1, per row.
+std::vector<double> tip_deflection(const CsvTable& t) {
+  const auto &th = t.column("theta1"), &x = t.column("tip_x"), &y = t.column("tip_y");
+  std::vector<double> w(t.rows());
+  for (std::size_t k = 0; k < t.rows(); ++k) w[k] = std::abs(-x[k] * std::sin(th[k]) + y[k] * std::cos(th[k]));
+  return w;
+}
+
+// The time after which |w| stays below `threshold` [m].
+double settling_time(const CsvTable& t, double threshold) {
+  const std::vector<double> w = tip_deflection(t);
+  const auto& time = t.column("t");
+  for (std::size_t k = w.size(); k-- > 0;)
+    if (w[k] > threshold) return time[std::min(k + 1, w.size() - 1)];
+  return 0.0;
+}
+
+// The LQR gain K = R⁻¹BᵀP of ẋ = Ax + Bu, P from the stable invariant subspace of the Hamiltonian matrix.
+Eigen::MatrixXd lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd H(2 * n, 2 * n);
+  const Eigen::MatrixXd Rinv = R.inverse();
+  H << A, -B * Rinv * B.transpose(), -Q, -A.transpose();
+  Eigen::EigenSolver<Eigen::MatrixXd> es(H);
+  Eigen::MatrixXcd V(2 * n, n);
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < 2 * n; ++i)
+    if (es.eigenvalues()(i).real() < 0.0) V.col(k++) = es.eigenvectors().col(i);
+  EXPECT_EQ(k, n);
+  const Eigen::MatrixXd P = (V.bottomRows(n) * V.topRows(n).inverse()).real();
+  return Rinv * B.transpose() * P;
+}
+
+TEST(Controller, UserWrittenPdEqualsTheBuiltIn) {
+  const Scenario s = default_like();
+  const auto plant = make_plant(s.arm);
+  const SimulationResult builtin = simulate(*plant, s);  // through the scenario: make_controller → JointPd
+  MyPd mine(1.0, 0.5, 0.5, 1000.0);
+  const SimulationResult user = simulate(*plant, simulation_setup(s), &mine);
+  const double diff = max_relative_difference(builtin.table, user.table);
+  EXPECT_LE(diff, 1e-12) << "user PD vs built-in, relative to each channel's range";
+  RecordProperty("max_relative_difference", std::to_string(diff));
+  // continuous too
+  Scenario c = s;
+  c.controller.rate = 0.0;
+  MyPd mine_c(1.0, 0.5, 0.5, 0.0);
+  EXPECT_LE(max_relative_difference(simulate(*plant, c).table, simulate(*plant, simulation_setup(c), &mine_c).table), 1e-12);
+}
+
+TEST(Controller, TypedResultsAreTheTable) {
+  const Scenario s = default_like();
+  const auto plant = make_plant(s.arm);
+  const SimulationResult r = simulate(*plant, s);
+  ASSERT_EQ(r.t().size(), static_cast<Eigen::Index>(r.table.rows()));
+  EXPECT_EQ(r.q().cols(), 4);
+  EXPECT_EQ(r.q()(7, 0), r.table.column("theta1")[7]);
+  EXPECT_EQ(r.q()(7, 3), r.table.column("delta1_3")[7]);
+  EXPECT_EQ(r.qd()(9, 2), r.table.column("ddelta1_2")[9]);
+  EXPECT_EQ(r.u()(11, 0), r.table.column("tau1")[11]);
+  ASSERT_EQ(r.sensors().cols(), 2);
+  EXPECT_EQ(r.sensors()(13, 1), r.table.column("tip_acc")[13]);
+}
+
+TEST(Controller, StateFeedbackOnTheLinearisationDampsFiveTimesFasterThanThePd) {
+  // A De Luca-Panzer move of 0.5 rad in 1 s by the rigid bang-bang torque (level 4JΔθ/T², J = J_h + ρℓ³/3 +
+  // M_pℓ²) leaves the arm vibrating (1 % modal damping); from that state the default scenario's joint PD
+  // (kp 1, kd 0.5: the quickest here of kp ∈ {1, 5, 20, 50} × kd ∈ {0.5, 2}) and an LQR on linearize()'s (A, B)
+  // about the target (Q = diag(10, 1e6·I, 1e-2·I), R = 1; gains from the Hamiltonian's stable subspace), both
+  // sampled at 1 kHz, regulate the hub at 0.5 rad. Settling: the tip vibration stays within 2 % of its peak
+  // under the PD. Measured: PD 1.16 s, LQR 0.16 s (peak torque 1.87 N m against the move's 0.80 N m).
+  Scenario s = default_like();
+  s.sensors.clear();
+  s.simulate.output_rate = 200.0;
+  const auto plant = make_plant(s.arm);
+  const double J = 1.95e-3 + 2.975 * std::pow(0.7, 3) / 3.0 + 0.117 * 0.49, level = 4.0 * J * 0.5;
+  Scenario move = s;
+  move.controller = ControllerSpec{};
+  move.input.kind = InputKind::Function;
+  move.input.function = [level](double t, Eigen::Ref<Eigen::VectorXd> u) { u(0) = t < 0.5 ? level : (t < 1.0 ? -level : 0.0); };
+  move.input.function_breakpoints = {0.5, 1.0};
+  move.input.function_piecewise_constant = true;
+  move.simulate.duration = 1.0;
+  const SimulationResult moved = simulate(*plant, move);
+  const Eigen::RowVectorXd q_end = moved.q().bottomRows(1), qd_end = moved.qd().bottomRows(1);
+  Scenario after = s;
+  after.initial.theta = {q_end(0)};
+  after.initial.theta_dot = {qd_end(0)};
+  after.initial.delta = {q_end(1), q_end(2), q_end(3)};
+  after.initial.delta_dot = {qd_end(1), qd_end(2), qd_end(3)};
+  after.simulate.duration = 8.0;
+  const SimulationResult pd = simulate(*plant, after);
+
+  Eigen::VectorXd theta(1);
+  theta << 0.5;
+  const Linearization lin = linearize(*plant, static_equilibrium(*plant, theta));
+  const Eigen::Index nx = lin.A.rows();
+  Eigen::VectorXd weights(nx);
+  weights << 10.0, 1e6, 1e6, 1e6, 1e-2, 1e-2, 1e-2, 1e-2;  // θ, δ1..3, then the rates
+  const Eigen::MatrixXd K = lqr(lin.A, lin.B, weights.asDiagonal(), Eigen::MatrixXd::Identity(1, 1));
+  Eigen::VectorXd x_d = Eigen::VectorXd::Zero(nx);
+  x_d.head(4) = lin.q_d;
+  StateFeedback lqr_law(K, x_d, 1000.0);
+  const SimulationResult fb = simulate(*plant, simulation_setup(after), &lqr_law);
+
+  const std::vector<double> w_pd = tip_deflection(pd.table);
+  const double band = 0.02 * *std::max_element(w_pd.begin(), w_pd.end());
+  const double t_pd = settling_time(pd.table, band), t_fb = settling_time(fb.table, band);
+  RecordProperty("settling_pd_s", std::to_string(t_pd));
+  RecordProperty("settling_state_feedback_s", std::to_string(t_fb));
+  EXPECT_GT(t_fb, 0.0);
+  EXPECT_GE(t_pd, 5.0 * t_fb) << "PD " << t_pd << " s, state feedback " << t_fb << " s";
+  EXPECT_LT(t_pd, after.simulate.duration - 1.0) << "the PD settles within the run (else the ratio is a lower bound only)";
+  // the hub weight is light (10): its slow pole leaves 2.3e-5 rad after 8 s
+  EXPECT_NEAR(fb.table.column("theta1").back(), 0.5, 1e-4) << "the state feedback reaches the target";
+}
+
+TEST(Controller, ReadsTheScenariosSensorsAsRecorded) {
+  Scenario s = default_like();
+  s.controller = ControllerSpec{};
+  s.simulate.output_rate = 100.0;
+  for (const char* channel : {"strain_base", "tip_acc"}) {
+    SensorLogger logger(channel);
+    const SimulationResult r = simulate(*make_plant(s.arm), simulation_setup(s), &logger);
+    const auto& col = r.table.column(channel);
+    ASSERT_EQ(logger.seen.size(), col.size()) << channel;
+    for (std::size_t k = 0; k < col.size(); ++k) ASSERT_EQ(logger.seen[k].second, col[k]) << channel << " row " << k;
+  }
+}
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
+}
+
+TEST(Controller, BadControllersAreOneLineErrorsNamingThem) {
+  Scenario s = default_like();
+  s.simulate.duration = 0.1;
+  const auto plant = make_plant(s.arm);
+  const SimulationSetup setup = simulation_setup(s);
+  SensorLogger unmeasured("tip_strain");
+  EXPECT_EQ(message_of([&] { simulate(*plant, setup, &unmeasured); }),
+            "controller 'sensor_logger': reads sensor 'tip_strain', which the scenario does not measure (sensors: "
+            "strain_base, tip_acc)");
+  SensorLogger continuous_acc("tip_acc", 0.0);
+  EXPECT_NE(message_of([&] { simulate(*plant, setup, &continuous_acc); }).find("controller 'sensor_logger': a continuous law cannot read"),
+            std::string::npos);
+  MyPd negative(1.0, 0.5, 0.5, -100.0);
+  EXPECT_EQ(message_of([&] { simulate(*plant, setup, &negative); }).rfind("controller 'my_pd': a sampled controller needs a rate > 0 Hz", 0), 0u);
+  MyPd nan_rate(1.0, 0.5, 0.5, std::nan(""));
+  EXPECT_EQ(message_of([&] { simulate(*plant, setup, &nan_rate); }).rfind("controller 'my_pd': a sampled controller", 0), 0u);
+  JointPdGains g;
+  g.kp = {1.0, 2.0, 3.0};
+  g.kd = {0.5};
+  JointPd wrong_size(g);
+  EXPECT_EQ(message_of([&] { simulate(*plant, setup, &wrong_size); }), "controller 'joint_pd': kp has 3 values for 1 joint");
+  g.kp = {1.0};
+  g.rate = -1.0;
+  EXPECT_EQ(message_of([&] { JointPd{g}; }).rfind("controller 'joint_pd': rate must be > 0 Hz", 0), 0u);
+  g.rate = 0.0;
+  g.backward_difference = true;
+  EXPECT_EQ(message_of([&] { JointPd{g}; }), "controller 'joint_pd': backward_difference needs a sampled controller (rate > 0)");
+  // a real arm (the truth plant) does not give the model's state to a state-feedback law
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(1, 8);
+  StateFeedback fb(K, Eigen::VectorXd::Zero(8), 100.0);
+  EXPECT_EQ(message_of([&] { check_controller(fb, {"strain_base"}, false); }),
+            "controller 'state_feedback': reads the full model state, which this arm does not measure");
+}
+
+TEST(Controller, ClonesKeepTheirOwnMemory) {
+  JointPdGains g;
+  g.kp = {2.0};
+  g.kd = {1.0};
+  g.rate = 100.0;
+  g.backward_difference = true;
+  JointPd a(g);
+  const auto plant = make_plant(test::deluca_panzer());
+  a.reset(*plant);
+  Measurement m;
+  size_measurement(a, *plant, m);
+  Eigen::VectorXd tau(1);
+  m.joint_angle(0) = 0.1;
+  a.update(m, tau);  // first sample: rate 0
+  EXPECT_DOUBLE_EQ(tau(0), -0.2);
+  std::unique_ptr<Controller> b = a.clone();  // carries a's previous angle
+  b->reset(*plant);                           // … until reset
+  m.joint_angle(0) = 0.2;
+  a.update(m, tau);  // (0.2 − 0.1)·100 = 10 rad/s
+  EXPECT_DOUBLE_EQ(tau(0), -0.4 - 10.0);
+  b->update(m, tau);  // its first sample
+  EXPECT_DOUBLE_EQ(tau(0), -0.4);
+}
+
+}  // namespace
+}  // namespace flexlink
