@@ -39,33 +39,30 @@ endif()
 # ---- the library ---------------------------------------------------------------------------------
 configure_file(cmake/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/include/flexlink/version.hpp @ONLY)
 
+# src/ mirrors include/flexlink/ folder for folder; src/truth/ is the separate flexlink_truth target below.
 file(GLOB_RECURSE FLEXLINK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(FLEXLINK_TRUTH_SOURCES ${FLEXLINK_SOURCES})
+list(FILTER FLEXLINK_SOURCES EXCLUDE REGEX "/src/truth/")
+list(FILTER FLEXLINK_TRUTH_SOURCES INCLUDE REGEX "/src/truth/")
 add_library(flexlink ${FLEXLINK_SOURCES})
 add_library(flexlink::flexlink ALIAS flexlink)
 if(FLEXLINK_UNITY_BUILD)
-  # Fixed groups, one per layer (a source in no group is compiled on its own): batches that shift whenever a
-  # file is added would put unrelated files' internal names side by side. multilink.cpp stays alone —
-  # test_multilink links its own allocation-checked copy over the library's, which must be an object of its own.
+  # One unity group per layer folder of src/ (a source outside the folders is compiled on its own): batches
+  # that shift whenever a file is added would put unrelated files' internal names side by side.
+  # dynamics/multilink.cpp stays alone — test_multilink links its own allocation-checked copy over the
+  # library's, which must be an object of its own.
   set_target_properties(flexlink PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
-  set(FLEXLINK_UNITY_GROUPS
-    "modes:beam_modes fem_modes lumped_modes make_basis modal_integrals polynomial_modes quadrature names"
-    "dynamics:linear_link linearize one_link transfer"
-    "traj:bernstein flat_output frequency_inversion input_shaping optimal_planner wiener_feedforward"
-    "sim_io:simulate input_signal csv scenario tables summary planner"
-    "ident:diagnosis diagnosis_locate effects recording replay_problem linear_replay report"
-    "truth:truth_plant truth_two_link")
-  foreach(entry ${FLEXLINK_UNITY_GROUPS})
-    string(REPLACE ":" ";" parts "${entry}")
-    list(GET parts 0 group)
-    list(GET parts 1 stems)
-    string(REPLACE " " ";" stems "${stems}")
-    foreach(stem ${stems})
-      set_source_files_properties(src/${stem}.cpp PROPERTIES UNITY_GROUP ${group})
-    endforeach()
+  foreach(source ${FLEXLINK_SOURCES})
+    file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR}/src ${source})
+    get_filename_component(folder ${rel} DIRECTORY)
+    if(folder AND NOT rel STREQUAL "dynamics/multilink.cpp")
+      set_source_files_properties(${source} PROPERTIES UNITY_GROUP ${folder})
+    endif()
   endforeach()
 endif()
 target_compile_features(flexlink PUBLIC cxx_std_17)
 target_compile_options(flexlink PRIVATE -Wall -Wextra -Wpedantic)
+target_include_directories(flexlink PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)  # "detail/…", "ident/detail/…"
 target_include_directories(flexlink PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
@@ -79,6 +76,20 @@ target_link_libraries(flexlink
 set_target_properties(flexlink PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                                           EXPORT_NAME flexlink)
 
+# ---- the truth plants: their own target, linked by flexrecord, the tests and the benchmarks only ---------------
+# Independent plant physics (its own elements) that shares with the library only the controller, the scenario
+# and recording types, parsing and formatting; neither installed nor exported.
+add_library(flexlink_truth STATIC ${FLEXLINK_TRUTH_SOURCES})
+if(FLEXLINK_UNITY_BUILD)
+  set_target_properties(flexlink_truth PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(${FLEXLINK_TRUTH_SOURCES} PROPERTIES UNITY_GROUP truth)
+endif()
+target_compile_options(flexlink_truth PRIVATE -Wall -Wextra -Wpedantic)
+target_include_directories(flexlink_truth PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(flexlink_truth
+  PUBLIC flexlink
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared)
+
 # ---- apps ----------------------------------------------------------------------------------------
 if(FLEXLINK_BUILD_APPS)
   add_subdirectory(apps)
@@ -90,7 +101,7 @@ install(TARGETS flexlink EXPORT flexlink-targets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/flexlink DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/flexlink DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN truth EXCLUDE)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/flexlink/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/flexlink)
 install(EXPORT flexlink-targets NAMESPACE flexlink:: DESTINATION ${FLEXLINK_CONFIGDIR})

@@ -6,10 +6,10 @@
 #include <sstream>
 
 #include "app_main.hpp"
-#include "flexlink/ident/truth_plant.hpp"
-#include "flexlink/ident/truth_two_link.hpp"
+#include "flexlink/truth/truth_plant.hpp"
+#include "flexlink/truth/truth_two_link.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 static const char* kUsage =
     "usage: flexrecord SCENARIO.yaml [--effect NAME:param=value,...]... [--seed N] [--duration S] [--rate HZ]\n"

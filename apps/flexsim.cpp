@@ -3,7 +3,8 @@
 
 #include "app_main.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/csv.hpp"
+#include "flexlink/io/run.hpp"
 
 static const char* kUsage =
     "usage: flexsim SCENARIO.yaml [-o OUT.csv] [--quiet]\n"

@@ -1,7 +1,7 @@
 // flextraj SCENARIO [-o traj.csv]: plan the scenario's rest-to-rest trajectory, write it, report on it.
 #include "app_main.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/traj/planner.hpp"
+#include "flexlink/io/planner.hpp"
 
 static const char* kUsage =
     "usage: flextraj SCENARIO.yaml [-o TRAJ.csv] [--quiet]\n"

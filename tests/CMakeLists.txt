@@ -17,6 +17,9 @@ target_compile_definitions(flexlink_test_paths PRIVATE
 function(flexlink_add_gtest name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
+  if(name MATCHES "^test_truth")
+    target_link_libraries(${name} PRIVATE flexlink_truth)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic)
   if(name IN_LIST FLEXLINK_SLOW_UNIT_TESTS)
@@ -45,7 +48,7 @@ endif()
 # MultilinkPlant's evaluation (in the library, built with NDEBUG, the check would be a no-op). Its
 # definitions take precedence over the static library's copy; the library itself is built unchanged.
 if(TARGET test_multilink)
-  target_sources(test_multilink PRIVATE ${PROJECT_SOURCE_DIR}/src/multilink.cpp)
+  target_sources(test_multilink PRIVATE ${PROJECT_SOURCE_DIR}/src/dynamics/multilink.cpp)
   target_compile_definitions(test_multilink PRIVATE EIGEN_RUNTIME_NO_MALLOC)
   target_compile_options(test_multilink PRIVATE -UNDEBUG)
 endif()
@@ -60,3 +63,14 @@ foreach(src ${diag_test_sources})
   target_compile_options(${stem} PRIVATE -Wall -Wextra -Wpedantic)
   gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS diag TIMEOUT 600)
 endforeach()
+
+# Includes run downward only (README "Architecture"): a script over every #include line of include/, src/ and
+# apps/; the second test plants an upward include (model → io) and expects the script to name it.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layering COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering.detects_planted_include
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR}
+                 --plant src/model/names.cpp:1:flexlink/io/csv.hpp)
+set_tests_properties(layering PROPERTIES LABELS layering)
+set_tests_properties(layering.detects_planted_include PROPERTIES LABELS layering
+  PASS_REGULAR_EXPRESSION "src/model/names.cpp:1: model includes io .*\n.*1 upward include")

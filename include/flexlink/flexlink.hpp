@@ -1,24 +1,14 @@
 #pragma once
 /// \file flexlink.hpp
-/// Umbrella header: everything a C++ user of flexlink needs.
+/// Umbrella header: everything a C++ user of flexlink needs, layer by layer (README "Architecture"). The
+/// truth plants (flexlink/truth/, target flexlink_truth) are not part of it.
 
-#include "flexlink/control/controller.hpp"
-#include "flexlink/control/joint_pd.hpp"
-#include "flexlink/dynamics/linear_link.hpp"
-#include "flexlink/dynamics/linearize.hpp"
-#include "flexlink/dynamics/multilink.hpp"
-#include "flexlink/dynamics/one_link.hpp"
-#include "flexlink/dynamics/transfer.hpp"
-#include "flexlink/ident/diagnosis.hpp"
-#include "flexlink/ident/recording.hpp"
-#include "flexlink/ident/report.hpp"
-#include "flexlink/io/tables.hpp"
 #include "flexlink/error.hpp"
-#include "flexlink/io/csv.hpp"
-#include "flexlink/io/make_controller.hpp"
-#include "flexlink/io/scenario.hpp"
+#include "flexlink/table.hpp"
+#include "flexlink/version.hpp"
+
 #include "flexlink/model/arm.hpp"
-#include "flexlink/model/plant.hpp"
+
 #include "flexlink/modes/beam_modes.hpp"
 #include "flexlink/modes/fem_modes.hpp"
 #include "flexlink/modes/lumped_modes.hpp"
@@ -26,8 +16,30 @@
 #include "flexlink/modes/modal_integrals.hpp"
 #include "flexlink/modes/polynomial_modes.hpp"
 #include "flexlink/modes/quadrature.hpp"
+
+#include "flexlink/dynamics/linear_link.hpp"
+#include "flexlink/dynamics/linearize.hpp"
+#include "flexlink/dynamics/multilink.hpp"
+#include "flexlink/dynamics/one_link.hpp"
+#include "flexlink/dynamics/plant.hpp"
+#include "flexlink/dynamics/transfer.hpp"
+
+#include "flexlink/control/controller.hpp"
+#include "flexlink/control/joint_pd.hpp"
+
 #include "flexlink/sim/input_signal.hpp"
+#include "flexlink/sim/setup.hpp"
 #include "flexlink/sim/simulate.hpp"
+
 #include "flexlink/traj/flat_output.hpp"
-#include "flexlink/traj/planner.hpp"
-#include "flexlink/version.hpp"
+
+#include "flexlink/io/csv.hpp"
+#include "flexlink/io/make_controller.hpp"
+#include "flexlink/io/planner.hpp"
+#include "flexlink/io/run.hpp"
+#include "flexlink/io/scenario.hpp"
+#include "flexlink/io/tables.hpp"
+
+#include "flexlink/ident/diagnosis.hpp"
+#include "flexlink/ident/recording.hpp"
+#include "flexlink/ident/report.hpp"

@@ -10,7 +10,7 @@
 
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/recording.hpp"
-#include "flexlink/ident/truth_plant.hpp"
+#include "flexlink/truth/truth_plant.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/io/scenario.hpp"
 

@@ -10,7 +10,7 @@
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/report.hpp"
 #include "flexlink/io/csv.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 using namespace flexlink;
 namespace fs = std::filesystem;

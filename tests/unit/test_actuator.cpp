@@ -6,7 +6,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

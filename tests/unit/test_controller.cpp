@@ -9,9 +9,8 @@
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
-#include "flexlink/ident/truth_plant.hpp"
 #include "flexlink/io/make_controller.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 namespace flexlink {

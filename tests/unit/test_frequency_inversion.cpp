@@ -10,9 +10,9 @@
 #include "flexlink/error.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/modes/quadrature.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "flexlink/traj/frequency_inversion.hpp"
-#include "flexlink/traj/planner.hpp"
+#include "flexlink/io/planner.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

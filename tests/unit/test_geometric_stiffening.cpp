@@ -17,7 +17,7 @@
 #include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/modes/make_basis.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <filesystem>
 
-#include "../../src/linear_replay.hpp"
+#include "../../src/ident/detail/linear_replay.hpp"
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/io/csv.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

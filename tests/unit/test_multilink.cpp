@@ -14,7 +14,7 @@
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/modes/make_basis.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

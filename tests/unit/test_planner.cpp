@@ -6,8 +6,8 @@
 
 #include "support/paths.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/sim/simulate.hpp"
-#include "flexlink/traj/planner.hpp"
+#include "flexlink/io/run.hpp"
+#include "flexlink/io/planner.hpp"
 
 using namespace flexlink;
 

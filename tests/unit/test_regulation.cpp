@@ -6,7 +6,7 @@
 #include "support/paths.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/io/tables.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 using namespace flexlink;
 

@@ -6,7 +6,7 @@
 
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/modes/beam_modes.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

@@ -5,8 +5,8 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/sim/simulate.hpp"
-#include "flexlink/traj/planner.hpp"
+#include "flexlink/io/run.hpp"
+#include "flexlink/io/planner.hpp"
 
 using namespace flexlink;
 

@@ -15,9 +15,9 @@
 
 #include "support/paths.hpp"
 #include "flexlink/error.hpp"
-#include "flexlink/ident/truth_plant.hpp"
+#include "flexlink/truth/truth_plant.hpp"
 #include "flexlink/modes/make_basis.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
 
 using namespace flexlink;

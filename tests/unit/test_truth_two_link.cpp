@@ -17,10 +17,10 @@
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/error.hpp"
-#include "flexlink/ident/truth_plant.hpp"
-#include "flexlink/ident/truth_two_link.hpp"
+#include "flexlink/truth/truth_plant.hpp"
+#include "flexlink/truth/truth_two_link.hpp"
 #include "flexlink/modes/make_basis.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 using namespace flexlink;
 

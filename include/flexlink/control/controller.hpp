@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
 
 namespace flexlink {
 

@@ -15,7 +15,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
 
 namespace flexlink {
 

@@ -62,7 +62,7 @@
 #include <memory>
 #include <vector>
 
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
 
 namespace flexlink {

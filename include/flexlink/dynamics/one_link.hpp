@@ -14,7 +14,7 @@
 #include <memory>
 
 #include "flexlink/dynamics/linear_link.hpp"
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
 
 namespace flexlink {

@@ -7,19 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "flexlink/table.hpp"
+
 namespace flexlink {
-
-//! Column-major numeric table.
-struct CsvTable {
-  std::vector<std::string> names;            //!< header, one per column
-  std::vector<std::vector<double>> columns;  //!< columns[c][r]; all the same length
-
-  std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
-  //! Index of a column by name, or -1.
-  int find(const std::string& name) const;
-  //! Column by name; throws InputError naming the column and `origin` when it is absent.
-  const std::vector<double>& column(const std::string& name, const std::string& origin = "") const;
-};
 
 struct CsvReadOptions {
   bool allow_missing = false;  //!< empty cells and "nan" read as NaN instead of being an error

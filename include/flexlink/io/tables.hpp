@@ -7,7 +7,7 @@
 #include "flexlink/dynamics/transfer.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/model/arm.hpp"
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
 #include "flexlink/modes/modal_basis.hpp"
 
 namespace flexlink {

@@ -5,14 +5,15 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "flexlink/io/scenario.hpp"
+#include "flexlink/sim/setup.hpp"
 
 namespace flexlink {
 
 class InputSignal {
  public:
   InputSignal() = default;
-  //! Builds the signal for `joints` joints; a file input is read here (InputError on a bad file).
+  //! Builds the signal for `joints` joints from its samples (a file input's are read by io/run.hpp's
+  //! read_input_file()); InputError on bad samples.
   InputSignal(const InputSpec& spec, int joints);
 
   //! u(t), right-continuous: the value applied from t on. Zero before a file's first sample; a file's

@@ -14,9 +14,10 @@
 
 #include "flexlink/control/controller.hpp"
 #include "flexlink/dynamics/linearize.hpp"
-#include "flexlink/io/csv.hpp"
-#include "flexlink/io/scenario.hpp"
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
+#include "flexlink/sim/options.hpp"
+#include "flexlink/sim/setup.hpp"
+#include "flexlink/table.hpp"
 
 namespace flexlink {
 
@@ -60,16 +61,6 @@ struct SimulationSetup {
 //! measure, and SolverError (with the simulated time) when CVODE fails.
 SimulationResult simulate(const Plant& plant, const SimulationSetup& setup, Controller* controller = nullptr);
 
-//! The scenario's initial state, input, sensors, `simulate` options and output.energy as a setup.
-SimulationSetup simulation_setup(const Scenario& scenario);
-
-//! Simulates `plant` under the scenario: its trajectory (planned, as feedforward and the controller's
-//! reference), its controller (make_controller()) and simulation_setup() (the scenario's arm is not used:
-//! the plant carries its own).
-SimulationResult simulate(const Plant& plant, const Scenario& scenario);
-
-//! Builds the plant from `scenario.arm` and simulates it.
-SimulationResult simulate(const Scenario& scenario);
 
 //! The channel names a scenario's sensors produce (NAME, or NAME_x and NAME_y for tip_position).
 std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors);
@@ -77,11 +68,4 @@ std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors);
 //! Column names of a simulation of `plant` with these sensors (the CSV header).
 std::vector<std::string> output_columns(const Plant& plant, const std::vector<SensorSpec>& sensors, bool energy);
 
-}  // namespace flexlink
-
-namespace flexlink {
-//! One paragraph saying what was simulated: the arm and its modes, input, controller, integrator and
-//! its statistics, and a few figures of the motion (final angles, peak tip deflection).
-std::string simulation_summary(const Plant& plant, const Scenario& scenario, const SimulationResult& result,
-                               const std::string& output_path);
 }  // namespace flexlink

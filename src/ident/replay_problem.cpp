@@ -1,4 +1,4 @@
-#include "replay_problem.hpp"
+#include "ident/detail/replay_problem.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "flexlink/ident/diagnosis.hpp"
-#include "flexlink/sim/simulate.hpp"
-#include "linear_replay.hpp"
+#include "flexlink/io/run.hpp"
+#include "ident/detail/linear_replay.hpp"
 
 namespace flexlink::detail {
 

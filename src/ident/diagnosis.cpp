@@ -13,11 +13,11 @@
 #include <thread>
 
 #include "flexlink/error.hpp"
-#include "flexlink/sim/simulate.hpp"
-#include "format.hpp"
-#include "linear_replay.hpp"
-#include "diagnosis_locate.hpp"
-#include "replay_problem.hpp"
+#include "flexlink/io/run.hpp"
+#include "detail/format.hpp"
+#include "ident/detail/linear_replay.hpp"
+#include "ident/detail/diagnosis_locate.hpp"
+#include "ident/detail/replay_problem.hpp"
 
 namespace flexlink {
 

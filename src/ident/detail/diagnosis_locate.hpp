@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "flexlink/ident/diagnosis.hpp"
-#include "replay_problem.hpp"
+#include "ident/detail/replay_problem.hpp"
 
 namespace flexlink::detail {
 

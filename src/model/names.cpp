@@ -1,6 +1,5 @@
 // Spellings of enums as the scenario contract writes them.
 #include "flexlink/model/arm.hpp"
-#include "flexlink/sim/options.hpp"
 
 namespace flexlink {
 
@@ -13,14 +12,6 @@ const char* to_string(BasisKind kind) {
     case BasisKind::Polynomial: return "polynomial";
     case BasisKind::Fem: return "fem";
     case BasisKind::Lumped: return "lumped";
-  }
-  return "?";
-}
-
-const char* to_string(Integrator integrator) {
-  switch (integrator) {
-    case Integrator::CvodeBdf: return "cvode_bdf";
-    case Integrator::CvodeAdams: return "cvode_adams";
   }
   return "?";
 }

@@ -15,8 +15,6 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
-#include "flexlink/io/make_controller.hpp"
-#include "flexlink/traj/planner.hpp"
 
 namespace flexlink {
 namespace {
@@ -272,30 +270,6 @@ Eigen::MatrixXd SimulationResult::sensors() const {
   std::vector<std::size_t> c;
   for (std::size_t k = 0; k < sensor_channels; ++k) c.push_back(static_cast<std::size_t>(1 + 2 * dofs + joints + 2) + k);
   return columns_of(table, c);
-}
-
-SimulationResult simulate(const Scenario& scenario) { return simulate(*make_plant(scenario.arm), scenario); }
-
-SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
-  // A trajectory section becomes the feedforward input (and the controller's reference).
-  Scenario planned;
-  if (scenario.trajectory.kind != TrajectoryKind::None && scenario.input.kind == InputKind::None) {
-    planned = scenario;
-    apply_plan(plan_torque(scenario), planned);
-  }
-  const Scenario& s = planned.trajectory.kind != TrajectoryKind::None ? planned : scenario;
-  const std::unique_ptr<Controller> controller = make_controller(s.controller);
-  return simulate(plant, simulation_setup(s), controller.get());
-}
-
-SimulationSetup simulation_setup(const Scenario& s) {
-  SimulationSetup setup;
-  setup.initial = s.initial;
-  setup.input = s.input;
-  setup.sensors = s.sensors;
-  setup.options = s.simulate;
-  setup.energy = s.output.energy;
-  return setup;
 }
 
 SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controller* controller) {

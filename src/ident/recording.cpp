@@ -5,7 +5,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 namespace flexlink {
 

@@ -11,7 +11,7 @@
 
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "flexlink/model/plant.hpp"
+#include "flexlink/dynamics/plant.hpp"
 
 namespace flexlink::detail {
 

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
-#include "format.hpp"
+#include "detail/format.hpp"
 
 namespace flexlink {
 namespace {

@@ -1,11 +1,11 @@
-#include "flexlink/traj/planner.hpp"
+#include "flexlink/io/planner.hpp"
 
 #include <cmath>
 #include <sstream>
 
 #include "flexlink/error.hpp"
 #include "flexlink/modes/make_basis.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 namespace flexlink {
 

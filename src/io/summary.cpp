@@ -2,7 +2,7 @@
 #include <sstream>
 
 #include "flexlink/io/make_controller.hpp"
-#include "flexlink/sim/simulate.hpp"
+#include "flexlink/io/run.hpp"
 
 namespace flexlink {
 

@@ -1,6 +1,6 @@
 // The truth plant (ident/truth_plant.hpp): a geometrically nonlinear Hermite-element link with the
 // effects of the diagnosis vocabulary, integrated by CVODE BDF.
-#include "flexlink/ident/truth_plant.hpp"
+#include "flexlink/truth/truth_plant.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -20,15 +20,16 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
-#include "flexlink/ident/truth_two_link.hpp"
+#include "flexlink/truth/truth_two_link.hpp"
 #include "flexlink/io/make_controller.hpp"
-#include "flexlink/model/plant.hpp"
+#include "flexlink/io/run.hpp"
+#include "flexlink/dynamics/plant.hpp"
 #include "flexlink/sim/input_signal.hpp"
-#include "flexlink/sim/simulate.hpp"
-#include "flexlink/traj/planner.hpp"
-#include "format.hpp"
-#include "truth_damping.hpp"
-#include "truth_gauss.hpp"
+#include "flexlink/io/run.hpp"
+#include "flexlink/io/planner.hpp"
+#include "detail/format.hpp"
+#include "truth/detail/truth_damping.hpp"
+#include "truth/detail/truth_gauss.hpp"
 
 namespace flexlink {
 
@@ -1126,7 +1127,9 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
       }
 
   // ---- commands: open-loop input and/or joint PD --------------------------------------------------------
-  const InputSignal input(s.input, nj);
+  InputSpec input_spec = s.input;
+  read_input_file(input_spec);
+  const InputSignal input(input_spec, nj);
   // The scenario's controller, sampled at its rate (a continuous law at the output rate), on the measured
   // encoders; its rate the encoders' backward difference unless TruthOptions::rate_from_encoder is off. It is
   // reset on the scenario's modal model (its gravity compensation is the controller's own model's).

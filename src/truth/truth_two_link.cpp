@@ -1,6 +1,6 @@
 // The two-link truth plant (ident/truth_two_link.hpp): two geometrically nonlinear Hermite-element links, each
 // assembled in its own frame, coupled through link 1's tip (position, velocity-product acceleration, slope).
-#include "flexlink/ident/truth_two_link.hpp"
+#include "flexlink/truth/truth_two_link.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -8,9 +8,9 @@
 #include <string>
 
 #include "flexlink/error.hpp"
-#include "format.hpp"
-#include "truth_damping.hpp"
-#include "truth_gauss.hpp"
+#include "detail/format.hpp"
+#include "truth/detail/truth_damping.hpp"
+#include "truth/detail/truth_gauss.hpp"
 
 namespace flexlink {
 

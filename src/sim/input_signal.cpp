@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "flexlink/error.hpp"
-#include "flexlink/io/csv.hpp"
 
 namespace flexlink {
 
@@ -21,13 +20,24 @@ InputSignal::InputSignal(const InputSpec& spec, int joints) : spec_(spec), joint
   if (static_cast<int>(spec.columns.size()) != joints)
     throw InputError("input.column: " + std::to_string(spec.columns.size()) + " columns for " +
                      std::to_string(joints) + " joints");
-  const CsvTable table = read_csv(spec.file);
-  t_ = table.column("t", spec.file);
+  const std::string origin = spec.file.empty() ? std::string("input") : spec.file;
+  if (spec.times.empty() && !spec.file.empty())
+    throw InputError(origin + ": the file's samples are not read (flexlink/io/run.hpp: read_input_file)");
+  t_ = spec.times;
   for (std::size_t r = 1; r < t_.size(); ++r)
     if (!(t_[r] > t_[r - 1]))
-      throw InputError(spec.file + ": row " + std::to_string(r + 2) + ", column 't': times must increase strictly");
-  if (t_.empty()) throw InputError(spec.file + ": no samples");
-  for (const std::string& name : spec.columns) u_.push_back(table.column(name, spec.file));
+      throw InputError(origin + ": row " + std::to_string(r + 2) + ", column 't': times must increase strictly");
+  if (t_.empty()) throw InputError(origin + ": no samples");
+  if (spec.samples.size() != spec.columns.size())
+    throw InputError(origin + ": " + std::to_string(spec.samples.size()) + " sample columns for " +
+                     std::to_string(spec.columns.size()) + " input columns");
+  for (const std::vector<double>& u : spec.samples) {
+    if (u.size() != t_.size())
+      throw InputError(origin + ": " + std::to_string(u.size()) + " samples for " + std::to_string(t_.size()) + " times");
+    u_.push_back(u);
+  }
+  spec_.times.clear();  // kept in t_, u_
+  spec_.samples.clear();
 }
 
 void InputSignal::evaluate(double t, Eigen::Ref<Eigen::VectorXd> u) const {

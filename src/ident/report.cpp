@@ -12,7 +12,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/version.hpp"
-#include "hann_spectrum.hpp"
+#include "ident/detail/hann_spectrum.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,10 +1,10 @@
-#include "diagnosis_locate.hpp"
+#include "ident/detail/diagnosis_locate.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "format.hpp"
-#include "hann_spectrum.hpp"
+#include "detail/format.hpp"
+#include "ident/detail/hann_spectrum.hpp"
 
 namespace flexlink::detail {
 

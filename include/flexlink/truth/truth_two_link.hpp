@@ -53,7 +53,7 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "flexlink/ident/truth_plant.hpp"
+#include "flexlink/truth/truth_plant.hpp"
 #include "flexlink/model/arm.hpp"
 
 namespace flexlink {

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "flexlink/error.hpp"
-#include "flexlink/model/plant.hpp"
-#include "format.hpp"
+#include "flexlink/dynamics/plant.hpp"
+#include "detail/format.hpp"
 
 namespace flexlink {
 

@@ -1,4 +1,4 @@
-#include "linear_replay.hpp"
+#include "ident/detail/linear_replay.hpp"
 
 #include "flexlink/io/make_controller.hpp"
 

@@ -1,0 +1,34 @@
+#pragma once
+/// \file run.hpp
+/// A scenario run: where the YAML aggregate meets the simulator. The scenario's trajectory is planned (its
+/// torque the feedforward, its hub angle the controller's reference), its controller section made into a
+/// Controller, its input file read, and sim/simulate.hpp driven with them.
+
+#include <string>
+
+#include "flexlink/io/scenario.hpp"
+#include "flexlink/sim/simulate.hpp"
+
+namespace flexlink {
+
+//! Reads a file input's `t` column and its `columns` into `input.times` and `input.samples` (InputError
+//! "FILE: row R, column 'NAME': …" for a bad file); other kinds are left as they are.
+void read_input_file(InputSpec& input);
+
+//! The scenario's initial state, input (its file read), sensors, `simulate` options and output.energy.
+SimulationSetup simulation_setup(const Scenario& scenario);
+
+//! Simulates `plant` under the scenario: its trajectory (planned, as feedforward and the controller's
+//! reference), its controller (make_controller()) and simulation_setup() (the scenario's arm is not used:
+//! the plant carries its own).
+SimulationResult simulate(const Plant& plant, const Scenario& scenario);
+
+//! Builds the plant from `scenario.arm` and simulates it.
+SimulationResult simulate(const Scenario& scenario);
+
+//! One paragraph saying what was simulated: the arm and its modes, input, controller, integrator and
+//! its statistics, and a few figures of the motion (final angles, peak tip deflection).
+std::string simulation_summary(const Plant& plant, const Scenario& scenario, const SimulationResult& result,
+                               const std::string& output_path);
+
+}  // namespace flexlink

@@ -1,0 +1,43 @@
+#include "flexlink/io/run.hpp"
+
+#include "flexlink/error.hpp"
+#include "flexlink/io/csv.hpp"
+#include "flexlink/io/make_controller.hpp"
+#include "flexlink/io/planner.hpp"
+
+namespace flexlink {
+
+void read_input_file(InputSpec& input) {
+  if (input.kind != InputKind::File || !input.times.empty()) return;
+  const CsvTable table = read_csv(input.file);
+  input.times = table.column("t", input.file);
+  input.samples.clear();
+  for (const std::string& name : input.columns) input.samples.push_back(table.column(name, input.file));
+}
+
+SimulationResult simulate(const Scenario& scenario) { return simulate(*make_plant(scenario.arm), scenario); }
+
+SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
+  // A trajectory section becomes the feedforward input (and the controller's reference).
+  Scenario planned;
+  if (scenario.trajectory.kind != TrajectoryKind::None && scenario.input.kind == InputKind::None) {
+    planned = scenario;
+    apply_plan(plan_torque(scenario), planned);
+  }
+  const Scenario& s = planned.trajectory.kind != TrajectoryKind::None ? planned : scenario;
+  const std::unique_ptr<Controller> controller = make_controller(s.controller);
+  return simulate(plant, simulation_setup(s), controller.get());
+}
+
+SimulationSetup simulation_setup(const Scenario& s) {
+  SimulationSetup setup;
+  setup.initial = s.initial;
+  setup.input = s.input;
+  read_input_file(setup.input);
+  setup.sensors = s.sensors;
+  setup.options = s.simulate;
+  setup.energy = s.output.energy;
+  return setup;
+}
+
+}  // namespace flexlink
