@@ -1,6 +1,7 @@
 #include "ident/detail/linear_replay.hpp"
 
 #include "flexlink/io/make_controller.hpp"
+#include "flexlink/sim/sensors.hpp"
 
 #include <Eigen/QR>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -152,36 +153,23 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   auto command = [&](long k) { return k >= 0 && k < static_cast<long>(u.size()) ? u[static_cast<std::size_t>(k)] : 0.0; };
   Eigen::VectorXd qdd(nq), up(1), xn(nx_);
   const std::vector<SensorSpec>& sensors = model_.sensors;
-  const double tip_l = P.basis(0).length();
+  const bool accelerometer = reads_acceleration(sensors);
+  Eigen::VectorXd encoder(1);
+  std::vector<double> row(sensor_columns(sensors).size());
   for (std::size_t k = first; k < last; ++k) {
     const long kk = static_cast<long>(k);
     const auto q = x.head(nq), qd = x.segment(nq, nq);
     // record row k (state at t_k; the acceleration with the torque in force just before t_k)
-    std::size_t c = 0;
-    bool have_acc = false;
-    for (const SensorSpec& sen : sensors) {
-      auto put = [&](double v) { out[c++][k] = sen.gain * v + sen.bias; };
-      switch (sen.kind) {
-        case SensorKind::JointAngle: put(motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)); break;
-        case SensorKind::Strain: put(0.0 - sen.half_thickness * P.curvature(0, sen.position, q)); break;
-        case SensorKind::TipAcceleration:
-          if (!have_acc) {
-            if (motor_ >= 0) up(0) = k_spring_ * (x(motor_) - P.joint_angle(0, q));
-            else if (lag_ >= 0) up(0) = x(lag_);
-            else up(0) = command(kk - 1 - delay_samples_);  // the left limit (0 before the recording)
-            P.forward_dynamics(q, qd, up, qdd);
-            have_acc = true;
-          }
-          put(P.tip_normal_acceleration(0, q, qd, qdd));
-          break;
-        case SensorKind::TipPosition: {
-          const Eigen::Vector2d p = P.point_position(0, tip_l, q);
-          put(p.x());
-          put(p.y());
-          break;
-        }
-      }
+    encoder(0) = motor_ >= 0 ? x(motor_) : P.joint_angle(0, q);
+    if (accelerometer) {
+      if (motor_ >= 0) up(0) = k_spring_ * (x(motor_) - P.joint_angle(0, q));
+      else if (lag_ >= 0) up(0) = x(lag_);
+      else up(0) = command(kk - 1 - delay_samples_);  // the left limit (0 before the recording)
+      P.forward_dynamics(q, qd, up, qdd);
     }
+    read_sensors(P, sensors, q, qd, encoder, qdd, row.data());
+    std::size_t c = 0;
+    for (; c < row.size(); ++c) out[c][k] = row[c];
     if (closed_loop_) {  // the controller's sample k (as simulate(): on the calibrated encoder reading)
       m.t = rec_->t[k];
       m.joint_angle(0) = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;

@@ -100,33 +100,19 @@ struct Integration {
   Eigen::VectorXd u_saved, qdd_left;
   std::vector<double> channel_value;  // every sensor channel, in sensor_columns() order
   // The channels at state x; tip accelerations with the command `u_left` in force (the left limit at a sample).
+  Eigen::VectorXd encoder;  // per joint, what its encoder reads
+  bool has_accelerometer = false;
   void read_sensors(const double* x, const Eigen::VectorXd& u_left) {
     Eigen::Map<const Eigen::VectorXd> q(x, nq), qd(x + nq, nq);
-    std::size_t c = 0;
-    bool have_acc = false;
-    for (const SensorSpec& sen : *sensors) {
-      auto put = [&](double value) { channel_value[c++] = sen.gain * value + sen.bias; };
-      switch (sen.kind) {
-        case SensorKind::JointAngle: put(encoder_angle(sen.joint - 1, x)); break;
-        case SensorKind::Strain: put(0.0 - sen.half_thickness * plant->curvature(sen.link - 1, sen.position, q)); break;
-        case SensorKind::TipAcceleration:
-          if (!have_acc) {  // with the command in force just before t
-            u_saved = u;
-            u = u_left;
-            joint_torques(x);
-            u = u_saved;
-            plant->forward_dynamics(q, qd, u_plant, qdd_left), have_acc = true;
-          }
-          put(plant->tip_normal_acceleration(sen.link - 1, q, qd, qdd_left));
-          break;
-        case SensorKind::TipPosition: {
-          const Eigen::Vector2d p = plant->point_position(sen.link - 1, plant->basis(sen.link - 1).length(), q);
-          put(p.x());
-          put(p.y());
-          break;
-        }
-      }
+    for (int j = 0; j < n; ++j) encoder(j) = encoder_angle(j, x);
+    if (has_accelerometer) {  // with the command in force just before t
+      u_saved = u;
+      u = u_left;
+      joint_torques(x);
+      u = u_saved;
+      plant->forward_dynamics(q, qd, u_plant, qdd_left);
     }
+    flexlink::read_sensors(*plant, *sensors, q, qd, encoder, qdd_left, channel_value.data());
   }
 
   // ---- the controller's measurement ------------------------------------------------------------------------
@@ -201,19 +187,6 @@ std::vector<double> sized(const std::vector<double>& v, std::size_t n, const cha
 }
 
 }  // namespace
-
-std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors) {
-  std::vector<std::string> names;
-  for (const SensorSpec& s : sensors) {
-    if (s.kind == SensorKind::TipPosition) {
-      names.push_back(s.name + "_x");
-      names.push_back(s.name + "_y");
-    } else {
-      names.push_back(s.name);
-    }
-  }
-  return names;
-}
 
 std::vector<std::string> output_columns(const Plant& plant, const std::vector<SensorSpec>& sensors, bool energy) {
   const int n = plant.joints();
@@ -321,6 +294,8 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   const std::vector<std::string> channels = sensor_columns(s.sensors);
   in.channel_value.assign(channels.size(), 0.0);
   in.qdd_left = Eigen::VectorXd::Zero(nq);
+  in.encoder = Eigen::VectorXd::Zero(n);
+  in.has_accelerometer = reads_acceleration(s.sensors);
   in.enc_gain.assign(n, 1.0);
   in.enc_bias.assign(n, 0.0);
   for (const SensorSpec& sen : s.sensors)

@@ -16,6 +16,7 @@
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/plant.hpp"
 #include "flexlink/sim/options.hpp"
+#include "flexlink/sim/sensors.hpp"
 #include "flexlink/sim/setup.hpp"
 #include "flexlink/table.hpp"
 
@@ -61,9 +62,6 @@ struct SimulationSetup {
 //! measure, and SolverError (with the simulated time) when CVODE fails.
 SimulationResult simulate(const Plant& plant, const SimulationSetup& setup, Controller* controller = nullptr);
 
-
-//! The channel names a scenario's sensors produce (NAME, or NAME_x and NAME_y for tip_position).
-std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors);
 
 //! Column names of a simulation of `plant` with these sensors (the CSV header).
 std::vector<std::string> output_columns(const Plant& plant, const std::vector<SensorSpec>& sensors, bool energy);
