@@ -32,4 +32,5 @@ if [ ! -f "$BUILD_DIR/build.ninja" ]; then
   cmake -S "$FLEXLINK_ROOT" -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" \
         -DFLEXLINK_UNITY_BUILD=ON "${CMAKE_LAUNCHER[@]}" >/dev/null
 fi
-cmake --build "$BUILD_DIR" -j "$JOBS"
+# FLEXLINK_TARGETS: what the calling script needs (run.sh: flexsim only); default everything.
+cmake --build "$BUILD_DIR" -j "$JOBS" ${FLEXLINK_TARGETS:+--target $FLEXLINK_TARGETS}
