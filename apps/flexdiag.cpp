@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "app_main.hpp"
+#include "flexlink/parse.hpp"
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/ident/report.hpp"
@@ -32,20 +33,12 @@ int main(int argc, char** argv) {
     bool quiet = false;
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
-      auto number = [&](double lo) {
-        const std::string v = app::option_value(args, i);
-        std::size_t used = 0;
-        double x = 0.0;
-        try { x = std::stod(v, &used); } catch (...) { used = 0; }
-        if (used != v.size() || !(x >= lo)) throw InputError("option " + a + ": expected a number >= " + std::to_string(lo) + ", got '" + v + "'");
-        return x;
-      };
       if (a == "--scenario") scenario = app::option_value(args, i);
       else if (a == "--recording") recording = app::option_value(args, i);
       else if (a == "--out" || a == "-o") out = app::option_value(args, i);
       else if (a == "--input-column") input_column = app::option_value(args, i);
-      else if (a == "--segment") opt.segment_duration = number(0.05);
-      else if (a == "--threads") opt.threads = static_cast<int>(number(1));
+      else if (a == "--segment") opt.segment_duration = real_option(a, app::option_value(args, i), 0.05);
+      else if (a == "--threads") opt.threads = static_cast<int>(std::min(integer_option(a, app::option_value(args, i), 1), 1024L));
       else if (a == "--quiet") quiet = true;
       else if (a == "--replay") {
         const std::string v = app::option_value(args, i);

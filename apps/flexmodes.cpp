@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "app_main.hpp"
+#include "flexlink/parse.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/dynamics/transfer.hpp"
 #include "flexlink/io/scenario.hpp"
@@ -30,16 +31,15 @@ static const char* kUsage =
 
 namespace {
 int integer_option(const std::string& name, const std::string& v) {
-  char* end = nullptr;
-  const long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end != '\0') throw flexlink::InputError("option " + name + ": '" + v + "' is not an integer");
-  return static_cast<int>(x);
+  const flexlink::ParsedInteger r = flexlink::parse_integer(v);
+  if (r.status != flexlink::NumberStatus::Ok || r.value < -1000000000L || r.value > 1000000000L)
+    throw flexlink::InputError("option " + name + ": '" + v + "' is not an integer");
+  return static_cast<int>(r.value);
 }
 double number_option(const std::string& name, const std::string& v) {
-  char* end = nullptr;
-  const double x = std::strtod(v.c_str(), &end);
-  if (v.empty() || *end != '\0' || !std::isfinite(x)) throw flexlink::InputError("option " + name + ": '" + v + "' is not a number");
-  return x;
+  const flexlink::ParsedReal r = flexlink::parse_real(v);
+  if (r.status != flexlink::NumberStatus::Ok) throw flexlink::InputError("option " + name + ": '" + v + "' is not a number");
+  return r.value;
 }
 }  // namespace
 

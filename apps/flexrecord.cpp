@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "app_main.hpp"
+#include "flexlink/parse.hpp"
 #include "flexlink/truth/truth_plant.hpp"
 #include "flexlink/truth/truth_two_link.hpp"
 #include "flexlink/io/scenario.hpp"
@@ -46,16 +47,10 @@ static const char* kUsage =
 namespace {
 
 double positive_number(const std::string& flag, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (used != text.size() || !(v > 0.0) || !std::isfinite(v))
+  const flexlink::ParsedReal r = flexlink::parse_real(text);
+  if (r.status != flexlink::NumberStatus::Ok || !(r.value > 0.0))
     throw flexlink::InputError("option " + flag + ": '" + text + "' should be a number > 0");
-  return v;
+  return r.value;
 }
 
 std::string fmt(double x) {

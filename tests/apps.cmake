@@ -147,6 +147,13 @@ flexlink_app_test(app.flexdiag.unknown_option -DCMD=$<TARGET_FILE:flexdiag>
 flexlink_app_test(app.flexdiag.missing_out -DCMD=$<TARGET_FILE:flexdiag>
   "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--scenario, --recording and --out are all required")
+# A fractional or infinite thread count is refused (it was read as 2, or as an undefined conversion of inf).
+foreach(bad 2.5 inf)
+  flexlink_app_test(app.flexdiag.threads_${bad} -DCMD=$<TARGET_FILE:flexdiag>
+    "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv|--out|${APP_OUT}/diag_threads|--threads|${bad}"
+    -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --threads: expected an integer >= 1, got '${bad}'"
+    -DMUST_NOT_EXIST=${APP_OUT}/diag_threads)
+endforeach()
 flexlink_app_test(app.flexdiag.recording_missing_column -DCMD=$<TARGET_FILE:flexdiag>
   "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_input.csv|--out|${APP_OUT}/diag_bad2"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=hub_angle" -DMUST_NOT_EXIST=${APP_OUT}/diag_bad2)

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "flexlink/error.hpp"
+#include "flexlink/parse.hpp"
 
 namespace flexlink {
 
@@ -66,9 +67,9 @@ TransferOutput parse_transfer_output(const std::string& text, double length) {
   if (text.rfind("point:", 0) == 0) {
     out.kind = TransferOutput::Kind::Point;
     const std::string num = text.substr(6);
-    char* end = nullptr;
-    out.x = std::strtod(num.c_str(), &end);
-    if (num.empty() || *end != '\0' || !std::isfinite(out.x))
+    const ParsedReal r = parse_real(num);
+    out.x = r.value;
+    if (r.status != NumberStatus::Ok)
       throw InputError("transfer output '" + text + "': X must be a number (point:X, X in metres)");
     if (!(out.x > 0.0) || out.x > length)
     {

@@ -17,6 +17,7 @@
 #include <system_error>
 
 #include "flexlink/error.hpp"
+#include "flexlink/parse.hpp"
 
 #if defined(__unix__) || defined(__APPLE__)
 #include <unistd.h>  // fsync
@@ -130,12 +131,10 @@ double parse_cell(const char* b, const char* e, const std::string& path, std::si
     if (allow_missing) return std::numeric_limits<double>::quiet_NaN();
     fail("empty cell, expected a number");
   }
-  const char* first = b;
-  if (*first == '+' && e - first > 1 && first[1] != '+' && first[1] != '-') ++first;  // from_chars takes no '+'
-  double x = 0.0;
-  const auto [end, ec] = std::from_chars(first, e, x);
-  if (ec == std::errc::result_out_of_range) fail("number out of range, got '" + shown(b, e) + "'");
-  if (ec != std::errc() || end != e) fail("expected a number, got '" + shown(b, e) + "'");
+  const ParsedReal r = parse_real(std::string_view(b, static_cast<std::size_t>(e - b)));
+  const double x = r.value;
+  if (r.status == NumberStatus::OutOfRange) fail("number out of range, got '" + shown(b, e) + "'");
+  if (r.status == NumberStatus::NotANumber) fail("expected a number, got '" + shown(b, e) + "'");
   if (std::isnan(x)) {
     if (allow_missing) return std::numeric_limits<double>::quiet_NaN();
     fail("missing value '" + shown(b, e) + "', expected a number");

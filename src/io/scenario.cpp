@@ -17,6 +17,7 @@
 #include <utility>
 
 #include "flexlink/error.hpp"
+#include "flexlink/parse.hpp"
 
 namespace flexlink {
 namespace {
@@ -358,13 +359,9 @@ double Parser::real(const Value& v) const {
     case NumberText::Integer:
     case NumberText::Decimal: break;
   }
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);  // from_chars takes no '+'
-  double x = 0.0;
-  const auto [end, ec] = std::from_chars(first, s.data() + s.size(), x);
-  if (ec != std::errc() || end != s.data() + s.size() || !std::isfinite(x)) {
-    fail(v, "must be a finite number within the range of a double, got " + shown(s));
-  }
-  return x;
+  const ParsedReal r = parse_real(s);
+  if (r.status != NumberStatus::Ok) fail(v, "must be a finite number within the range of a double, got " + shown(s));
+  return r.value;
 }
 
 double Parser::positive(const Value& v) const {
@@ -394,11 +391,9 @@ long Parser::integer(const Value& v) const {
   if (kind != NumberText::Integer) {
     fail(v, std::string("must be an integer, got ") + (kind == NumberText::Other ? describe(n) : shown(s)));
   }
-  const char* first = s.data() + (s[0] == '+' ? 1 : 0);
-  long x = 0;
-  const auto [end, ec] = std::from_chars(first, s.data() + s.size(), x);
-  if (ec != std::errc() || end != s.data() + s.size()) fail(v, "integer out of range, got " + shown(s));
-  return x;
+  const ParsedInteger r = parse_integer(s);
+  if (r.status != NumberStatus::Ok) fail(v, "integer out of range, got " + shown(s));
+  return r.value;
 }
 
 bool Parser::boolean(const Value& v) const {

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
+#include "flexlink/parse.hpp"
 #include "flexlink/truth/truth_two_link.hpp"
 #include "flexlink/io/make_controller.hpp"
 #include "flexlink/io/run.hpp"
@@ -99,16 +100,9 @@ std::string join(const std::vector<std::string>& v) {
 }
 
 double parse_number(const std::string& text, const std::string& what) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw InputError("--effect " + what + ": '" + text + "' is not a number");
-  return v;
+  const ParsedReal r = parse_real(text);
+  if (r.status != NumberStatus::Ok) throw InputError("--effect " + what + ": '" + text + "' is not a number");
+  return r.value;
 }
 
 }  // namespace
