@@ -66,17 +66,15 @@ Eigen::MatrixXd gravity_jacobian(const Plant& plant, const Eigen::VectorXd& q) {
   return G;
 }
 
-Eigen::VectorXd static_equilibrium(const Plant& plant, const Eigen::VectorXd& theta) {
-  check_supported(plant, "static_equilibrium");
+namespace {
+
+// The one equilibrium solver. The flexible equations after the joint torque u = g_θ is eliminated (the θ rows
+// of Bᵀ are the identity), F(q) = P(g(q) + K q) = 0 with P = [−B_δ  I], over the configurations
+// q = q0 + T δ (T: how the held quantities fix θ as δ moves), by Newton's method on ∂F/∂δ = P(∂g/∂q + K) T.
+Eigen::VectorXd flexible_equilibrium(const Plant& plant, Eigen::VectorXd q0, const Eigen::MatrixXd& T) {
   const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
-  if (theta.size() != n)
-    throw InputError("static_equilibrium: " + std::to_string(theta.size()) + " joint angles for " + std::to_string(n) +
-                     " joints");
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), g(nq);
-  q.head(n) = theta;
+  Eigen::VectorXd q = q0, g(nq), delta = Eigen::VectorXd::Zero(ne);
   if (ne == 0) return q;
-  // F(δ) = P(g(q) + K q) with P = [−B_δ  I] (the flexible rows after u = g_θ is eliminated: the θ rows of Bᵀ
-  // are the identity); ∂F/∂δ = P(∂g/∂q + K) on the δ columns.
   const Eigen::MatrixXd Bt = input_map(plant);
   Eigen::MatrixXd P(ne, nq);
   P.leftCols(n) = -Bt.bottomRows(ne);
@@ -88,12 +86,28 @@ Eigen::VectorXd static_equilibrium(const Plant& plant, const Eigen::VectorXd& th
     const Eigen::VectorXd F = P * (g + K * q);
     scale = std::max(scale, (P * g).norm());
     if (F.norm() <= 1e-14 * scale) break;
-    const Eigen::MatrixXd Jac = (P * (gravity_jacobian(plant, q) + K)).rightCols(ne);
+    const Eigen::MatrixXd Jac = P * (gravity_jacobian(plant, q) + K) * T;
     const Eigen::VectorXd step = Jac.partialPivLu().solve(F);
-    q.tail(ne) -= step;
-    if (step.norm() <= 1e-15 * (1.0 + q.tail(ne).norm())) break;
+    delta -= step;
+    q = q0 + T * delta;
+    if (step.norm() <= 1e-15 * (1.0 + delta.norm())) break;
   }
   return q;
+}
+
+}  // namespace
+
+Eigen::VectorXd static_equilibrium(const Plant& plant, const Eigen::VectorXd& theta) {
+  check_supported(plant, "static_equilibrium");
+  const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
+  if (theta.size() != n)
+    throw InputError("static_equilibrium: " + std::to_string(theta.size()) + " joint angles for " + std::to_string(n) +
+                     " joints");
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nq);
+  q0.head(n) = theta;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(nq, ne);  // θ held: δ moves alone
+  T.bottomRows(ne).setIdentity();
+  return flexible_equilibrium(plant, q0, T);
 }
 
 Linearization linearize(const Plant& plant, const Eigen::VectorXd& q_d, double tolerance) {
@@ -166,27 +180,29 @@ Eigen::VectorXd natural_frequencies_squared(const Plant& plant, const Eigen::Vec
 }
 
 Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector<double>& hub_angles, Eigen::VectorXd* q_eq) {
+  check_supported(plant, "equilibrium_gravity_torque");
   const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq), g(nq), dq = Eigen::VectorXd::Zero(nq);
-  const Eigen::LDLT<Eigen::MatrixXd> Kdd(plant.stiffness_matrix().bottomRightCorner(ne, ne));
-  // Fixed point δ ← −K⁻¹ g_δ(θ, δ) with θ chosen so the hub angles are the set points; g_δ depends on δ
-  // only weakly (Property 6.5 to first order), so this contracts quickly.
-  for (int it = 0; it < 100; ++it) {
-    for (int j = 0; j < n; ++j) {
-      dq.setZero();
-      dq.tail(ne) = q.tail(ne);
-      q(j) = hub_angles.at(j) - plant.joint_angle(j, dq);
+  if (static_cast<int>(hub_angles.size()) != n)
+    throw InputError("equilibrium_gravity_torque: " + std::to_string(hub_angles.size()) + " hub angles for " +
+                     std::to_string(n) + " joints");
+  // The hub angles are linear in q, θ_hub = θ + S_δ δ (S_δ = 0 for hub-frame bases, φ'(0)ᵀ for pinned ones):
+  // holding them, θ = θ_d − S_δ δ, so q = q0 + T δ with q0 = (θ_d, 0) and T = [−S_δ; I].
+  Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nq), unit = Eigen::VectorXd::Zero(nq);
+  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(nq, ne);
+  T.bottomRows(ne).setIdentity();
+  for (int j = 0; j < n; ++j) {
+    q0(j) = hub_angles[static_cast<std::size_t>(j)];
+    for (int k = 0; k < ne; ++k) {
+      unit.setZero();
+      unit(n + k) = 1.0;
+      T(j, k) = -plant.joint_angle(j, unit);
     }
-    plant.gravity_vector(q, g);
-    const Eigen::VectorXd next = ne > 0 ? Eigen::VectorXd(-Kdd.solve(g.tail(ne))) : Eigen::VectorXd();
-    const double change = ne > 0 ? (next - q.tail(ne)).norm() : 0.0;
-    if (ne > 0) q.tail(ne) = next;
-    if (change <= 1e-14 * (1.0 + next.norm())) break;
   }
+  const Eigen::VectorXd q = flexible_equilibrium(plant, q0, T);
+  Eigen::VectorXd g(nq);
   plant.gravity_vector(q, g);
   if (q_eq) *q_eq = q;
-  // Joint torques whose generalised forces balance g on the joint rows (the θ rows of Bᵀ are the identity).
-  return g.head(n);
+  return g.head(n);  // u_d = g_θ(q_d): the joint rows (the θ rows of Bᵀ are the identity)
 }
 
 }  // namespace flexlink

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "support/paths.hpp"
+#include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/io/tables.hpp"
 #include "flexlink/io/run.hpp"
@@ -67,4 +68,35 @@ TEST(Regulation, ArmFrequencyTable) {
   const CsvTable clamped = arm_frequency_table(*clamped_plant, q, true);
   for (int i = 0; i < clamped_plant->basis(0).size(); ++i)
     EXPECT_NEAR(clamped.columns[1][i] / clamped_plant->basis(0).omega(i), 1.0, 1e-10);
+}
+
+// Gravity compensation on a pinned arm (RALF, pinned-pinned links: the torque also drives the flexible
+// equations, B_δ = φ'(0) ≠ 0, and the encoder reads θ + φ'(0)ᵀδ): started at the equilibrium
+// equilibrium_gravity_torque() finds, PD + compensation must stay there — the hub angles at their set points
+// (1e-9 rad), δ at δ_d (1e-9 relative), at rest. The flexible rows hold: K δ_d + g_δ = B_δᵀ u_d (1e-10).
+TEST(Regulation, GravityCompensationHoldsAPinnedArmAtItsSetPoint) {
+  Scenario s = load_scenario(test::source_dir() + "/data/scenarios/ralf_rocco_book.yaml");
+  const auto plant = make_plant(s.arm);
+  const int n = plant->joints(), nq = plant->dofs(), ne = nq - n;
+  Eigen::VectorXd q_d;
+  const Eigen::VectorXd u_d = equilibrium_gravity_torque(*plant, s.controller.setpoint, &q_d);
+  for (int j = 0; j < n; ++j) EXPECT_NEAR(plant->joint_angle(j, q_d), s.controller.setpoint[j], 1e-12);
+  Eigen::VectorXd g(nq);
+  plant->gravity_vector(q_d, g);
+  const Eigen::MatrixXd Bt = dynamic_cast<const MultilinkPlant&>(*plant).input_matrix();
+  const Eigen::VectorXd flexible = (plant->stiffness_matrix() * q_d + g - Bt * u_d).tail(ne);
+  EXPECT_GT(Bt.bottomRows(ne).norm(), 1e-3) << "a pinned basis feeds the flexible equations";
+  EXPECT_LT(flexible.norm(), 1e-10 * g.norm());
+  s.initial.theta.assign(q_d.data(), q_d.data() + n);
+  s.initial.delta.assign(q_d.data() + n, q_d.data() + nq);
+  s.simulate.duration = 2.0;
+  s.simulate.output_rate = 50.0;
+  s.simulate.rtol = 1e-10;
+  s.simulate.atol = 1e-12;
+  const SimulationResult r = simulate(*plant, s);
+  const Eigen::RowVectorXd q_end = r.q().bottomRows(1);
+  for (int j = 0; j < n; ++j)
+    EXPECT_NEAR(plant->joint_angle(j, q_end.transpose()), s.controller.setpoint[j], 1e-9) << "joint " << j + 1;
+  EXPECT_LT((q_end.tail(ne).transpose() - q_d.tail(ne)).norm(), 1e-9 * q_d.tail(ne).norm());
+  EXPECT_LT(r.qd().bottomRows(1).norm(), 1e-8);
 }

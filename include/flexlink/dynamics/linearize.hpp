@@ -29,9 +29,10 @@ Eigen::MatrixXd gravity_jacobian(const Plant& plant, const Eigen::VectorXd& q);
 Eigen::VectorXd static_equilibrium(const Plant& plant, const Eigen::VectorXd& theta);
 
 //! The joint torques u_d = g_θ(q_d) that hold the arm at hub angles θ_d (what the joint encoders read,
-//! Plant::joint_angle) with its static deflection δ_d solving K δ_d + g_δ(θ_d, δ_d) = 0 (6.86), by a fixed point;
-//! q_d is returned in `q_eq` when given. The joint PD's gravity compensation. It ignores the flexible rows of Bᵀ
-//! (exact for hub-frame bases; static_equilibrium() keeps them for pinned bases — one owner is still to come).
+//! Plant::joint_angle) at its static deflection: the flexible equations K δ_d + g_δ(q_d) = B_δᵀ g_θ(q_d) of
+//! static_equilibrium() (the same Newton solver) with the hub angles held instead of the coordinates θ — for
+//! hub-frame bases (B_δ = 0, hub angle = θ) exactly (6.86). q_d is returned in `q_eq` when given. The joint PD's
+//! gravity compensation.
 Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector<double>& hub_angles,
                                            Eigen::VectorXd* q_eq = nullptr);
 
