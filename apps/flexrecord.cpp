@@ -1,5 +1,5 @@
 // flexrecord SCENARIO [--effect NAME:param=value,...]... [--seed N] [-o rec.csv]: a recording of the scenario
-// made on the truth plant (ident/truth_plant.hpp), with concealed effects and sensor noise.
+// made on the truth plant (truth/truth_plant.hpp), with concealed effects and sensor noise.
 #include <chrono>
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// The truth plant (ident/truth_plant.hpp): a geometrically nonlinear Hermite-element link with the
+// The truth plant (truth/truth_plant.hpp): a geometrically nonlinear Hermite-element link with the
 // effects of the diagnosis vocabulary, integrated by CVODE BDF.
 #include "flexlink/truth/truth_plant.hpp"
 
@@ -19,15 +19,14 @@
 #include <random>
 #include <sstream>
 
-#include "flexlink/error.hpp"
-#include "flexlink/parse.hpp"
-#include "flexlink/truth/truth_two_link.hpp"
-#include "flexlink/io/make_controller.hpp"
-#include "flexlink/io/run.hpp"
 #include "flexlink/dynamics/plant.hpp"
-#include "flexlink/sim/input_signal.hpp"
-#include "flexlink/io/run.hpp"
+#include "flexlink/error.hpp"
+#include "flexlink/io/make_controller.hpp"
 #include "flexlink/io/planner.hpp"
+#include "flexlink/io/run.hpp"
+#include "flexlink/parse.hpp"
+#include "flexlink/sim/input_signal.hpp"
+#include "flexlink/truth/truth_two_link.hpp"
 #include "detail/format.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"

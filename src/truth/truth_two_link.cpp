@@ -1,4 +1,4 @@
-// The two-link truth plant (ident/truth_two_link.hpp): two geometrically nonlinear Hermite-element links, each
+// The two-link truth plant (truth/truth_two_link.hpp): two geometrically nonlinear Hermite-element links, each
 // assembled in its own frame, coupled through link 1's tip (position, velocity-product acceleration, slope).
 #include "flexlink/truth/truth_two_link.hpp"
 

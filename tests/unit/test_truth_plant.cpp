@@ -1,4 +1,4 @@
-// The truth plant (ident/truth_plant.hpp): its finite elements against the closed-form beam, energy
+// The truth plant (truth/truth_plant.hpp): its finite elements against the closed-form beam, energy
 // conservation and balance, every effect in the direction (and by the amount) it should act, agreement
 // with the linear modal model for small motions and with the geometrically nonlinear reference of
 // test_geometric_stiffening for the fast De Luca-Panzer slew.

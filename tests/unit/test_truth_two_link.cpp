@@ -1,4 +1,4 @@
-// The two-link truth plant (ident/truth_two_link.hpp): its velocity-product and gravity forces against finite
+// The two-link truth plant (truth/truth_two_link.hpp): its velocity-product and gravity forces against finite
 // differences of its Lagrangian, its kinetic energy against an independent quadrature of the point velocities,
 // energy conservation and balance, the rigid limit against the closed-form rigid two-link arm, its linear
 // frequencies against the clamped-free beam and MultilinkPlant's linearisation, its sensors against flexsim's
