@@ -30,6 +30,7 @@
 #include "detail/format.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"
+#include "truth/detail/truth_mesh.hpp"
 
 namespace flexlink {
 
@@ -265,36 +266,12 @@ TruthPlant::TruthPlant(const ArmSpec& arm, const TruthEffects& fx, const TruthOp
   if (!(factor > 0.0)) throw InputError("truth plant: stiffness_error factor must be > 0, got " + num(factor));
   g_ = arm.gravity + Eigen::Vector2d(0.0, -9.81 * std::sin(fx.gravity.tilt));
 
-  // sections (uniform = one); elements shared out greedily, every section end a node (as FemModes)
-  std::vector<LinkSection> sections = link.sections;
-  if (sections.empty()) sections.push_back({0.0, l_, link.linear_density, link.flexural_rigidity});
-  for (std::size_t s = 0; s < sections.size(); ++s) {
-    const LinkSection& sec = sections[s];
-    if (!(sec.linear_density > 0.0))
-      throw InputError("truth plant: linear density must be > 0 (a massless beam has no finite-element mass), got " +
-                       num(sec.linear_density));
-    if (!(sec.flexural_rigidity > 0.0)) throw InputError("truth plant: EI must be > 0, got " + num(sec.flexural_rigidity));
-    if (!(sec.end > sec.start)) throw InputError("truth plant: section " + std::to_string(s) + " has no length");
-  }
-  const std::size_t ns = sections.size();
-  std::vector<int> per(ns, 1);
-  for (int extra = static_cast<int>(ns); extra < elements; ++extra) {
-    std::size_t best = 0;
-    for (std::size_t s = 1; s < ns; ++s)
-      if ((sections[s].end - sections[s].start) / per[s] > (sections[best].end - sections[best].start) / per[best]) best = s;
-    ++per[best];
-  }
-  for (std::size_t s = 0; s < ns; ++s) {
-    const double a = s == 0 ? 0.0 : sections[s].start, b = s + 1 == ns ? l_ : sections[s].end;
-    for (int i = 0; i < per[s]; ++i) {
-      nodes_.push_back(a + (b - a) * i / per[s]);
-      rho_.push_back(sections[s].linear_density);
-      ei_.push_back(factor * sections[s].flexural_rigidity);
-    }
-  }
-  nodes_.push_back(l_);
+  detail::ElementMesh mesh = detail::element_mesh(link, l_, elements, factor, "truth plant: ");
+  nodes_ = std::move(mesh.nodes);
+  rho_ = std::move(mesh.rho);
+  ei_ = std::move(mesh.ei);
+  h_ = std::move(mesh.h);
   n_el_ = static_cast<int>(rho_.size());
-  for (int e = 0; e < n_el_; ++e) h_.push_back(nodes_[e + 1] - nodes_[e]);
   nq_ = 1 + 2 * n_el_;
 
   // points (Gauss points, point masses, payload) with their partial integrals G(ξ) = ∫_{x_e}^{x} N'N'ᵀ
@@ -369,6 +346,39 @@ TruthPlant::TruthPlant(const ArmSpec& arm, const TruthEffects& fx, const TruthOp
 }
 
 namespace detail {
+
+ElementMesh element_mesh(const LinkSpec& link, double length, int elements, double ei_factor, const std::string& prefix) {
+  std::vector<LinkSection> sections = link.sections;
+  if (sections.empty()) sections.push_back({0.0, length, link.linear_density, link.flexural_rigidity});
+  for (std::size_t s = 0; s < sections.size(); ++s) {
+    const LinkSection& sec = sections[s];
+    if (!(sec.linear_density > 0.0))
+      throw InputError(prefix + "linear density must be > 0 (a massless beam has no finite-element mass), got " +
+                       num(sec.linear_density));
+    if (!(sec.flexural_rigidity > 0.0)) throw InputError(prefix + "EI must be > 0, got " + num(sec.flexural_rigidity));
+    if (!(sec.end > sec.start)) throw InputError(prefix + "section " + std::to_string(s) + " has no length");
+  }
+  const std::size_t ns = sections.size();
+  std::vector<int> per(ns, 1);
+  for (int extra = static_cast<int>(ns); extra < elements; ++extra) {
+    std::size_t best = 0;
+    for (std::size_t s = 1; s < ns; ++s)
+      if ((sections[s].end - sections[s].start) / per[s] > (sections[best].end - sections[best].start) / per[best]) best = s;
+    ++per[best];
+  }
+  ElementMesh m;
+  for (std::size_t s = 0; s < ns; ++s) {
+    const double a = s == 0 ? 0.0 : sections[s].start, b = s + 1 == ns ? length : sections[s].end;
+    for (int i = 0; i < per[s]; ++i) {
+      m.nodes.push_back(a + (b - a) * i / per[s]);
+      m.rho.push_back(sections[s].linear_density);
+      m.ei.push_back(ei_factor * sections[s].flexural_rigidity);
+    }
+  }
+  m.nodes.push_back(length);
+  for (std::size_t e = 0; e < m.rho.size(); ++e) m.h.push_back(m.nodes[e + 1] - m.nodes[e]);
+  return m;
+}
 
 FreeHubModes free_hub_modes(const Eigen::MatrixXd& M, const Eigen::MatrixXd& K) {
   const int na = static_cast<int>(M.rows()) - 1;

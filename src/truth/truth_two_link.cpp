@@ -11,6 +11,7 @@
 #include "detail/format.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"
+#include "truth/detail/truth_mesh.hpp"
 
 namespace flexlink {
 
@@ -59,36 +60,12 @@ void TwoLinkTruthPlant::hermite(const Link& L, int e, double xi, Eigen::Vector4d
 void TwoLinkTruthPlant::build_link(Link& L, const LinkSpec& link, double factor, int elements) {
   L.l = link.length;
   if (!(L.l > 0.0) || !std::isfinite(L.l)) throw InputError("length must be > 0, got " + num(L.l));
-  // sections (uniform = one); elements shared out greedily, every section end a node (as the one-link truth)
-  std::vector<LinkSection> sections = link.sections;
-  if (sections.empty()) sections.push_back({0.0, L.l, link.linear_density, link.flexural_rigidity});
-  for (std::size_t s = 0; s < sections.size(); ++s) {
-    const LinkSection& sec = sections[s];
-    if (!(sec.linear_density > 0.0))
-      throw InputError("linear density must be > 0 (a massless beam has no finite-element mass), got " +
-                       num(sec.linear_density));
-    if (!(sec.flexural_rigidity > 0.0)) throw InputError("EI must be > 0, got " + num(sec.flexural_rigidity));
-    if (!(sec.end > sec.start)) throw InputError("section " + std::to_string(s) + " has no length");
-  }
-  const std::size_t ns = sections.size();
-  std::vector<int> per(ns, 1);
-  for (int extra = static_cast<int>(ns); extra < elements; ++extra) {
-    std::size_t best = 0;
-    for (std::size_t s = 1; s < ns; ++s)
-      if ((sections[s].end - sections[s].start) / per[s] > (sections[best].end - sections[best].start) / per[best]) best = s;
-    ++per[best];
-  }
-  for (std::size_t s = 0; s < ns; ++s) {
-    const double a = s == 0 ? 0.0 : sections[s].start, b = s + 1 == ns ? L.l : sections[s].end;
-    for (int i = 0; i < per[s]; ++i) {
-      L.nodes.push_back(a + (b - a) * i / per[s]);
-      L.rho.push_back(sections[s].linear_density);
-      L.ei.push_back(factor * sections[s].flexural_rigidity);
-    }
-  }
-  L.nodes.push_back(L.l);
+  detail::ElementMesh mesh = detail::element_mesh(link, L.l, elements, factor, "");
+  L.nodes = std::move(mesh.nodes);
+  L.rho = std::move(mesh.rho);
+  L.ei = std::move(mesh.ei);
+  L.h = std::move(mesh.h);
   L.n_el = static_cast<int>(L.rho.size());
-  for (int e = 0; e < L.n_el; ++e) L.h.push_back(L.nodes[e + 1] - L.nodes[e]);
   L.n = 1 + 2 * L.n_el;
   L.points.assign(L.n_el, {});
   for (int e = 0; e < L.n_el; ++e) {
