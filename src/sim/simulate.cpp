@@ -99,13 +99,14 @@ struct Integration {
   std::vector<double> enc_gain, enc_bias;
   Eigen::VectorXd u_saved, qdd_left;
   std::vector<double> channel_value;  // every sensor channel, in sensor_columns() order
-  // The channels at state x; tip accelerations with the command `u_left` in force (the left limit at a sample).
+  // The channels at state x; tip accelerations with the command `u_left` in force (the left limit at a sample),
+  // computed only `with_acceleration` (else the accelerometer channels are left stale).
   Eigen::VectorXd encoder;  // per joint, what its encoder reads
   bool has_accelerometer = false;
-  void read_sensors(const double* x, const Eigen::VectorXd& u_left) {
+  void read_sensors(const double* x, const Eigen::VectorXd& u_left, bool with_acceleration) {
     Eigen::Map<const Eigen::VectorXd> q(x, nq), qd(x + nq, nq);
     for (int j = 0; j < n; ++j) encoder(j) = encoder_angle(j, x);
-    if (has_accelerometer) {  // with the command in force just before t
+    if (with_acceleration) {  // with the command in force just before t
       u_saved = u;
       u = u_left;
       joint_torques(x);
@@ -119,6 +120,7 @@ struct Integration {
   Measurement m;
   ControllerReads reads;
   std::vector<std::size_t> read_channel;  // index into channel_value of each channel the controller reads
+  bool reads_accelerometer = false;       // one of them is a tip acceleration (sampled controllers only)
   // `u_left`: the command in force just before t (for a tip acceleration; nullptr inside the right-hand side,
   // where the controller reads no acceleration).
   void measure(double t, const double* x, const Eigen::VectorXd* u_left) {
@@ -132,7 +134,7 @@ struct Integration {
       m.qd = Eigen::Map<const Eigen::VectorXd>(x + nq, nq);
     }
     if (!read_channel.empty()) {
-      read_sensors(x, u_left ? *u_left : u);
+      read_sensors(x, u_left ? *u_left : u, reads_accelerometer);
       for (std::size_t i = 0; i < read_channel.size(); ++i) m.sensors(static_cast<Eigen::Index>(i)) = channel_value[read_channel[i]];
     }
   }
@@ -310,11 +312,13 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     in.continuous = !(ctrl_rate > 0.0);
     for (const std::string& name : in.reads.sensors) {
       const std::size_t c = static_cast<std::size_t>(std::find(channels.begin(), channels.end(), name) - channels.begin());
-      if (in.continuous)
-        for (const SensorSpec& sen : s.sensors)
-          if (sen.kind == SensorKind::TipAcceleration && sen.name == name)
+      for (const SensorSpec& sen : s.sensors)
+        if (sen.kind == SensorKind::TipAcceleration && sen.name == name) {
+          if (in.continuous)
             throw InputError("controller '" + controller->name() + "': a continuous law cannot read the tip acceleration '" +
                              name + "' (it depends on the torque the law makes); sample it (rate > 0)");
+          in.reads_accelerometer = true;
+        }
       in.read_channel.push_back(c);
     }
     controller->reset(plant);
@@ -394,7 +398,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     const Eigen::Vector2d tip = plant.point_position(n - 1, tip_l, q);
     table.columns[c++].push_back(tip.x());
     table.columns[c++].push_back(tip.y());
-    in.read_sensors(xp, u_left);
+    in.read_sensors(xp, u_left, in.has_accelerometer);
     for (double v : in.channel_value) table.columns[c++].push_back(v);
     if (s.energy) {
       table.columns[c++].push_back(plant.kinetic_energy(q, qd));
