@@ -57,8 +57,9 @@ void JointPd::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) {
     const double th_d = gains_.reference ? ref_theta_(j) : setpoint_(j);
     const double thd_d = gains_.reference ? ref_rate_(j) : 0.0;
     const double angle = m.joint_angle(j);
-    double rate = gains_.backward_difference ? 0.0 : m.joint_rate(j);
-    if (gains_.backward_difference) rate = first_sample_ ? 0.0 : (angle - previous_angle_(j)) * gains_.rate;
+    const double rate = !gains_.backward_difference ? m.joint_rate(j)
+                        : first_sample_             ? 0.0
+                                                    : (angle - previous_angle_(j)) * gains_.rate;
     previous_angle_(j) = angle;
     tau(j) = kp_(j) * (th_d - angle) + kd_(j) * (thd_d - rate) + u_gravity_(j);  // (6.85)
   }
