@@ -30,6 +30,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Ipopt REQUIRED)   # cmake/FindIpopt.cmake (Ipopt 3.11 ships only pkg-config)
 find_package(Threads REQUIRED) # the diagnosis fits candidates in parallel
+find_package(LAPACK REQUIRED)  # dgees: the ordered Schur form of the LQR's Riccati solver (control/lqr.hpp)
 
 if(FLEXLINK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -72,7 +73,7 @@ target_link_libraries(flexlink
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::ida_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared
-          yaml-cpp NLopt::nlopt Ipopt::Ipopt Threads::Threads)
+          yaml-cpp NLopt::nlopt Ipopt::Ipopt Threads::Threads LAPACK::LAPACK)
 set_target_properties(flexlink PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                                           EXPORT_NAME flexlink)
 

@@ -3,7 +3,7 @@
 # installed) and builds it. Sourced by run.sh and test.sh; safe to run on its own.
 set -euo pipefail
 FLEXLINK_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-PACKAGES=(build-essential cmake ninja-build pkg-config ccache python3 libeigen3-dev libsundials-dev libnlopt-cxx-dev
+PACKAGES=(build-essential cmake ninja-build pkg-config ccache python3 libeigen3-dev liblapack-dev libsundials-dev libnlopt-cxx-dev
           coinor-libipopt-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev)
 
 missing=()

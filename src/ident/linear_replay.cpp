@@ -1,27 +1,15 @@
 #include "ident/detail/linear_replay.hpp"
 
+#include "flexlink/dynamics/discretize.hpp"
 #include "flexlink/io/make_controller.hpp"
 #include "flexlink/sim/sensors.hpp"
 
 #include <Eigen/QR>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <random>
 
 namespace flexlink::detail {
 
-namespace {
-// Φ = e^{A h}, Γ = ∫₀ʰ e^{A s} ds B, from the exponential of the augmented [A B; 0 0] h.
-void discretise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, double h, Eigen::MatrixXd& phi, Eigen::MatrixXd& gam) {
-  const Eigen::Index n = A.rows(), m = B.cols();
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + m, n + m);
-  M.topLeftCorner(n, n) = A * h;
-  M.topRightCorner(n, m) = B * h;
-  const Eigen::MatrixXd E = M.exp();
-  phi = E.topLeftCorner(n, n);
-  gam = E.topRightCorner(n, m);
-}
-}  // namespace
 
 std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Recording& rec) {
   const ArmSpec& arm = model.arm;
@@ -114,8 +102,8 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   r->delay_samples_ = static_cast<long>(std::floor(d + 1e-9));
   r->delay_fraction_ = d - static_cast<double>(r->delay_samples_);
   if (r->delay_fraction_ < 1e-9) r->delay_fraction_ = 0.0;
-  if (r->delay_fraction_ > 0.0) discretise(A, B, r->delay_fraction_ * Ts, r->phi_a_, r->gam_a_);
-  discretise(A, B, (1.0 - r->delay_fraction_) * Ts, r->phi_b_, r->gam_b_);
+  if (r->delay_fraction_ > 0.0) zoh_discretisation(A, B, r->delay_fraction_ * Ts, r->phi_a_, r->gam_a_);
+  zoh_discretisation(A, B, (1.0 - r->delay_fraction_) * Ts, r->phi_b_, r->gam_b_);
   return r;
 }
 

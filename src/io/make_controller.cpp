@@ -1,11 +1,16 @@
 #include "flexlink/io/make_controller.hpp"
 
+#include <algorithm>
+
 #include "flexlink/control/joint_pd.hpp"
+#include "flexlink/control/state_feedback.hpp"
+#include "flexlink/error.hpp"
+#include "flexlink/sim/sensors.hpp"
 
 namespace flexlink {
+namespace {
 
-std::unique_ptr<Controller> make_controller(const ControllerSpec& spec) {
-  if (spec.kind == ControllerKind::None) return nullptr;
+std::unique_ptr<Controller> make_joint_pd(const ControllerSpec& spec) {
   JointPdGains g;
   g.kp = spec.kp;
   g.kd = spec.kd;
@@ -15,6 +20,57 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec) {
   g.backward_difference = spec.rate_from_encoder;
   g.reference = spec.reference;
   return std::make_unique<JointPd>(std::move(g));
+}
+
+Eigen::VectorXcd complex_vector(const std::vector<std::complex<double>>& v) {
+  return Eigen::Map<const Eigen::VectorXcd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+// The observer's channels read off a state by the scenario's sensors (encoders at the hub angles).
+OutputMap sensor_output_map(const std::vector<SensorSpec>& sensors, const std::vector<std::string>& outputs) {
+  const std::vector<std::string> channels = sensor_columns(sensors);
+  std::vector<std::size_t> pick;
+  for (const std::string& name : outputs) {
+    const auto at = std::find(channels.begin(), channels.end(), name);
+    if (at == channels.end()) throw InputError("controller 'state_feedback': observer output '" + name + "' is not a sensor channel");
+    pick.push_back(static_cast<std::size_t>(at - channels.begin()));
+  }
+  return [sensors, pick, width = channels.size()](const Plant& plant, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                                  const Eigen::VectorXd& qdd, Eigen::Ref<Eigen::VectorXd> y) {
+    Eigen::VectorXd encoder(plant.joints());
+    for (int j = 0; j < plant.joints(); ++j) encoder(j) = plant.joint_angle(j, q);
+    std::vector<double> all(width);
+    read_sensors(plant, sensors, q, qd, encoder, qdd, all.data());
+    for (std::size_t i = 0; i < pick.size(); ++i) y(static_cast<Eigen::Index>(i)) = all[pick[i]];
+  };
+}
+
+std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors) {
+  StateFeedbackDesign d;
+  d.setpoint = spec.setpoint;
+  d.method = spec.design;
+  d.q_weight = Eigen::Map<const Eigen::VectorXd>(spec.q_weight.data(), static_cast<Eigen::Index>(spec.q_weight.size()));
+  d.r_weight = Eigen::Map<const Eigen::VectorXd>(spec.r_weight.data(), static_cast<Eigen::Index>(spec.r_weight.size()));
+  d.poles = complex_vector(spec.poles);
+  d.pure_damping = spec.pure_damping;
+  d.decentralised = spec.decentralised;
+  d.rate = spec.rate;
+  d.outputs = spec.observer_outputs;
+  if (!d.outputs.empty()) d.output_map = sensor_output_map(sensors, d.outputs);
+  d.observer_poles = complex_vector(spec.observer_poles);
+  d.observer_speed = spec.observer_speed;
+  return std::make_unique<StateFeedback>(std::move(d));
+}
+
+}  // namespace
+
+std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors) {
+  switch (spec.kind) {
+    case ControllerKind::None: return nullptr;
+    case ControllerKind::JointPd: return make_joint_pd(spec);
+    case ControllerKind::StateFeedback: return make_state_feedback(spec, sensors);
+  }
+  return nullptr;
 }
 
 }  // namespace flexlink

@@ -18,6 +18,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/parse.hpp"
+#include "flexlink/sim/sensors.hpp"
 
 namespace flexlink {
 namespace {
@@ -260,9 +261,12 @@ class Parser {
   Eigen::Vector2d gravity(const Value& v) const;
   InitialSpec initial(const Value* v, std::size_t joints, std::size_t modes) const;
   InputSpec input(const Value& v, std::size_t joints) const;
-  ControllerSpec controller(const Value& v, std::size_t joints) const;
+  ControllerSpec controller(const Value& v, std::size_t joints, std::size_t states,
+                            const std::vector<std::string>& channels) const;
+  //! A list of poles: numbers (real) or [re, im] (the pair re ± j im); `count` in all.
+  std::vector<std::complex<double>> poles(const Value& v, std::size_t count) const;
   std::vector<SensorSpec> sensors(const Value& v, const std::vector<LinkSpec>& links) const;
-  SimulationOptions simulate(const Value& v) const;
+  SimulationOptions simulate(const Value& v, std::size_t joints, const std::vector<std::string>& channels) const;
   OutputSpec output(const Value& v, const InputSpec& input) const;
   TrajectorySpec trajectory(const Value& v, const std::vector<LinkSpec>& links) const;
 
@@ -905,22 +909,93 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
   return spec;
 }
 
-ControllerSpec Parser::controller(const Value& v, std::size_t joints) const {
-  const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative"});
+ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_t states,
+                                  const std::vector<std::string>& channels) const {
+  const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
+                           "poles", "pure_damping", "decentralised", "observer"});
   ControllerSpec spec;
-  spec.kind = choice<ControllerKind>(map.require("type", "joint_pd"), {{"joint_pd", ControllerKind::JointPd}});
+  spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback"),
+                                     {{"joint_pd", ControllerKind::JointPd}, {"state_feedback", ControllerKind::StateFeedback}});
   const std::string per_joint = "one per joint";
-  spec.kp = reals(map.require("kp", "proportional gains in N m/rad, " + per_joint), joints, per_joint, true);
-  spec.kd = reals(map.require("kd", "derivative gains in N m s/rad, " + per_joint), joints, per_joint, true);
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
   if (const Value* rate = map.find("rate")) spec.rate = nonnegative(*rate);
-  if (const Value* g = map.find("gravity_compensation")) spec.gravity_compensation = boolean(*g);
-  if (const Value* d = map.find("derivative")) {
-    spec.rate_from_encoder = choice<bool>(*d, {{"rate", false}, {"backward_difference", true}});
-    if (spec.rate_from_encoder && !(spec.rate > 0.0)) fail(*d, "backward_difference needs a sampled controller (rate > 0)");
+  if (spec.kind == ControllerKind::JointPd) {
+    map.only({"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative"}, "a joint_pd controller");
+    spec.kp = reals(map.require("kp", "proportional gains in N m/rad, " + per_joint), joints, per_joint, true);
+    spec.kd = reals(map.require("kd", "derivative gains in N m s/rad, " + per_joint), joints, per_joint, true);
+    if (const Value* g = map.find("gravity_compensation")) spec.gravity_compensation = boolean(*g);
+    if (const Value* d = map.find("derivative")) {
+      spec.rate_from_encoder = choice<bool>(*d, {{"rate", false}, {"backward_difference", true}});
+      if (spec.rate_from_encoder && !(spec.rate > 0.0)) fail(*d, "backward_difference needs a sampled controller (rate > 0)");
+    }
+    return spec;
+  }
+  // state_feedback (control/state_feedback.hpp)
+  map.only({"type", "setpoint", "rate", "design", "q", "r", "poles", "pure_damping", "decentralised", "observer"},
+           "a state_feedback controller");
+  const std::string per_state = "one per state: the coordinates, then their rates (" + std::to_string(states) + ")";
+  if (const Value* d = map.find("design"))
+    spec.design = choice<FeedbackDesign>(*d, {{"lqr", FeedbackDesign::Lqr}, {"poles", FeedbackDesign::Poles}});
+  if (spec.design == FeedbackDesign::Lqr) {
+    if (const Value* p = map.find("poles")) fail(*p, "poles belong to design: poles (this controller's design is lqr)");
+    spec.q_weight = reals(map.require("q", "the LQR state weights, " + per_state), states, per_state, true);
+    spec.r_weight.assign(joints, 1.0);
+    if (const Value* r = map.find("r")) {
+      spec.r_weight = reals(*r, joints, per_joint, true);
+      for (double w : spec.r_weight)
+        if (!(w > 0.0)) fail(*r, "the input weights must be > 0");
+    }
+  } else {
+    for (const char* k : {"q", "r"})
+      if (const Value* x = map.find(k)) fail(*x, "LQR weights belong to design: lqr (this controller's design is poles)");
+    spec.poles = poles(map.require("poles", "the closed-loop poles [1/s]: numbers (real) or [re, im] (the pair re ± j im)"),
+                       states);
+  }
+  if (const Value* p = map.find("pure_damping")) spec.pure_damping = boolean(*p);
+  if (const Value* d = map.find("decentralised")) spec.decentralised = boolean(*d);
+  if (const Value* o = map.find("observer")) {
+    const Map obs(*this, *o, {"outputs", "poles", "speed"});
+    if (!(spec.rate > 0.0)) fail(*o, "an observer is sampled: give the controller a rate > 0");
+    const Value& outs = obs.require("outputs", "the sensor channels the observer reads");
+    for (const Value& item : list(outs)) {
+      const std::string name = text(item);
+      if (std::find(channels.begin(), channels.end(), name) == channels.end())
+        fail(item, "'" + shown(name) + "' is not a sensor channel of this scenario (sensors: " +
+                       (channels.empty() ? std::string("none") : join(channels, ", ")) + ")");
+      spec.observer_outputs.push_back(name);
+    }
+    if (spec.observer_outputs.empty()) fail(outs, "expected at least one sensor channel");
+    if (const Value* p = obs.find("poles")) spec.observer_poles = poles(*p, states);
+    if (const Value* sp = obs.find("speed")) {
+      if (obs.find("poles")) fail(*sp, "give the observer either poles or a speed, not both");
+      spec.observer_speed = positive(*sp);
+    }
   }
   return spec;
+}
+
+std::vector<std::complex<double>> Parser::poles(const Value& v, std::size_t count) const {
+  std::vector<std::complex<double>> out;
+  for (const Value& item : list(v)) {
+    if (item.node.IsSequence()) {
+      const std::vector<Value> pair = list(item);
+      if (pair.size() != 2) fail(item, "expected [re, im], got " + std::to_string(pair.size()) + " values");
+      const double re = real(pair[0]), im = real(pair[1]);
+      if (im == 0.0) {
+        out.emplace_back(re, 0.0);
+      } else {
+        out.emplace_back(re, std::abs(im));
+        out.emplace_back(re, -std::abs(im));
+      }
+    } else {
+      out.emplace_back(real(item), 0.0);
+    }
+  }
+  if (out.size() != count)
+    fail(v, "expected " + std::to_string(count) + " poles (2 × the coordinates; [re, im] counts as two), got " +
+                std::to_string(out.size()));
+  return out;
 }
 
 std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSpec>& links) const {
@@ -996,9 +1071,30 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
   return out;
 }
 
-SimulationOptions Parser::simulate(const Value& v) const {
-  const Map map(*this, v, {"duration", "integrator", "rtol", "atol", "output_rate", "max_step", "max_steps"});
+SimulationOptions Parser::simulate(const Value& v, std::size_t joints, const std::vector<std::string>& channels) const {
+  const Map map(*this, v, {"duration", "integrator", "rtol", "atol", "output_rate", "max_step", "max_steps",
+                           "torque_limit", "measurement_noise"});
   SimulationOptions spec;
+  if (const Value* x = map.find("torque_limit")) {
+    spec.torque_limit = x->node.IsScalar() ? std::vector<double>{positive(*x)} : reals(*x, joints, "one per joint", true);
+    for (double l : spec.torque_limit)
+      if (!(l > 0.0)) fail(*x, "every limit must be > 0 N m");
+  }
+  if (const Value* x = map.find("measurement_noise")) {
+    const Map noise(*this, *x, {"joint_angle", "joint_rate", "sensors", "seed"});
+    if (const Value* a = noise.find("joint_angle")) spec.noise_joint_angle = nonnegative(*a);
+    if (const Value* r = noise.find("joint_rate")) spec.noise_joint_rate = nonnegative(*r);
+    if (const Value* sn = noise.find("sensors")) {
+      const Map per(*this, *sn, channels);
+      for (const std::string& c : channels)
+        if (const Value* sigma = per.find(c)) spec.noise_sensors.emplace_back(c, nonnegative(*sigma));
+    }
+    if (const Value* seed = noise.find("seed")) {
+      const long k = integer(*seed);
+      if (k < 0) fail(*seed, "must be >= 0, got " + shown(seed->node.Scalar()));
+      spec.noise_seed = static_cast<unsigned long long>(k);
+    }
+  }
   if (const Value* x = map.find("duration")) spec.duration = positive(*x);
   if (const Value* x = map.find("integrator")) {
     spec.integrator = choice<Integrator>(
@@ -1096,16 +1192,19 @@ Scenario Parser::parse(const std::string& text_in) {
 
   s.initial = initial(top.find("initial"), n, modes);
   if (const Value* x = top.find("input")) s.input = input(*x, n);
-  if (const Value* x = top.find("controller")) s.controller = controller(*x, n);
+  if (const Value* x = top.find("sensors")) s.sensors = sensors(*x, s.arm.links);
+  if (const Value* x = top.find("controller")) s.controller = controller(*x, n, 2 * (n + modes), sensor_columns(s.sensors));
   if (const Value* x = top.find("trajectory")) {
     if (top.find("input")) fail(*x, "trajectory and input are exclusive: the trajectory's torque is the input");
+    if (s.controller.kind == ControllerKind::StateFeedback)
+      fail(*x, "a state_feedback controller regulates about its set point and would fight the planned motion; track a "
+               "trajectory with a joint_pd controller");
     s.trajectory = trajectory(*x, s.arm.links);
     if (s.trajectory.kind == TrajectoryKind::WienerFeedforward && s.controller.kind != ControllerKind::JointPd)
       fail(*x, "a wiener_feedforward trajectory commands the motor angle (seed 002 (38)): it needs a controller of "
                "type joint_pd, the inner motor position loop that tracks it");
   }
-  if (const Value* x = top.find("sensors")) s.sensors = sensors(*x, s.arm.links);
-  if (const Value* x = top.find("simulate")) s.simulate = simulate(*x);
+  if (const Value* x = top.find("simulate")) s.simulate = simulate(*x, n, sensor_columns(s.sensors));
   if (const Value* x = top.find("output")) s.output = output(*x, s.input);
   return s;
 }

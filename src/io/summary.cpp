@@ -43,8 +43,17 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
     case InputKind::File: o << "torque replayed from " << s.input.file << (s.input.interpolation == Interpolation::Zoh ? " (zoh)" : " (linear)"); break;
   }
   o << "; controller: ";
-  if (const auto controller = make_controller(s.controller)) o << controller->describe();
+  if (!r.controller.empty()) o << r.controller;
+  else if (const auto controller = make_controller(s.controller, s.sensors)) o << controller->describe();
   else o << "none";
+  if (!s.simulate.torque_limit.empty()) {
+    o << "; torque limit " << s.simulate.torque_limit[0] << (s.simulate.torque_limit.size() > 1 ? " N m (joint 1)" : " N m");
+    if (r.stats.saturated_rows > 0)
+      o << " HIT on " << r.stats.saturated_rows << " of " << r.table.rows() << " rows (peak demand " << r.stats.peak_demand << " N m)";
+    else
+      o << " not reached (peak " << r.stats.peak_demand << " N m)";
+  }
+  if (r.stats.noisy_samples > 0) o << "; measurement noise on " << r.stats.noisy_samples << " controller samples";
   const CsvTable& t = r.table;
   o << ". Integrated with " << to_string(s.simulate.integrator) << " (rtol " << s.simulate.rtol << ", atol "
     << s.simulate.atol << "): " << r.stats.steps << " steps, " << r.stats.rhs_evaluations << " right-hand sides, "

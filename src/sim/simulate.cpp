@@ -12,6 +12,7 @@
 #include <cmath>
 #include <exception>
 #include <memory>
+#include <random>
 
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
@@ -84,14 +85,35 @@ struct Integration {
   void torque(double t, const double* x, Eigen::VectorXd& out) {
     input->evaluate((input->piecewise_constant() ? segment_mid : t) - delay, u_ff);
     out = u_ff;
-    if (!controller) return;
-    if (continuous) {
-      measure(t, x, nullptr);
-      controller->update(m, u_ctrl);
-      out += u_ctrl;
-    } else {
-      out += u_hold;
+    if (controller) {
+      if (continuous) {
+        measure(t, x, nullptr);
+        controller->update(m, u_ctrl);
+        out += u_ctrl;
+      } else {
+        out += u_hold;
+      }
     }
+    if (limit.size()) {
+      demand = out;
+      out = out.cwiseMax(-limit).cwiseMin(limit);
+    }
+  }
+  Eigen::VectorXd limit, demand;  // SimulationOptions::torque_limit (empty: none); the command before it
+
+  // ---- measurement noise (sampled controllers) ---------------------------------------------------------------
+  std::mt19937_64 noise_rng;
+  std::normal_distribution<double> unit_normal{0.0, 1.0};
+  double sigma_angle = 0.0, sigma_rate = 0.0;
+  Eigen::VectorXd sigma_sensor;  // per channel the controller reads
+  bool noisy = false;
+  void add_noise() {
+    if (reads.joint_angles && sigma_angle > 0.0)
+      for (Eigen::Index j = 0; j < m.joint_angle.size(); ++j) m.joint_angle(j) += sigma_angle * unit_normal(noise_rng);
+    if (reads.joint_rates && sigma_rate > 0.0)
+      for (Eigen::Index j = 0; j < m.joint_rate.size(); ++j) m.joint_rate(j) += sigma_rate * unit_normal(noise_rng);
+    for (Eigen::Index i = 0; i < sigma_sensor.size(); ++i)
+      if (sigma_sensor(i) > 0.0) m.sensors(i) += sigma_sensor(i) * unit_normal(noise_rng);
   }
 
   // ---- sensors: each channel (sensor_columns order) as the scenario's sensors read the state ----------------
@@ -323,6 +345,28 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     }
     controller->reset(plant);
     size_measurement(*controller, plant, in.m);
+    // measurement noise on what the controller reads
+    in.sigma_angle = opt.noise_joint_angle;
+    in.sigma_rate = opt.noise_joint_rate;
+    in.sigma_sensor = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(in.reads.sensors.size()));
+    for (const auto& [name, sigma] : opt.noise_sensors) {
+      if (std::find(channels.begin(), channels.end(), name) == channels.end())
+        throw InputError("simulate.measurement_noise: '" + name + "' is not a sensor channel");
+      for (std::size_t i = 0; i < in.reads.sensors.size(); ++i)
+        if (in.reads.sensors[i] == name) in.sigma_sensor(static_cast<Eigen::Index>(i)) = sigma;
+    }
+    in.noisy = (in.reads.joint_angles && in.sigma_angle > 0.0) || (in.reads.joint_rates && in.sigma_rate > 0.0) ||
+               (in.sigma_sensor.array() > 0.0).any();
+    if (in.noisy && in.continuous)
+      throw InputError("simulate.measurement_noise: controller '" + controller->name() +
+                       "' is continuous; noise is drawn per sample, so give it a rate > 0");
+    in.noise_rng.seed(opt.noise_seed);
+  }
+  if (!opt.torque_limit.empty()) {
+    const std::vector<double> lim = sized(opt.torque_limit, n, "simulate.torque_limit");
+    in.limit = Eigen::Map<const Eigen::VectorXd>(lim.data(), n);
+    if (!(in.limit.array() > 0.0).all()) throw InputError("simulate.torque_limit: every limit must be > 0 N m");
+    in.demand = Eigen::VectorXd::Zero(n);
   }
   in.qdd = Eigen::VectorXd::Zero(nq);
 
@@ -388,6 +432,10 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     const auto q = x.head(nq), qd = x.segment(nq, nq);
     const double* xp = x.data();
     in.torque(t, xp, in.u);  // right limit (segment_mid is already the next segment's)
+    if (in.limit.size()) {
+      result.stats.peak_demand = std::max(result.stats.peak_demand, in.demand.cwiseAbs().maxCoeff());
+      if ((in.demand.array().abs() > in.limit.array()).any()) ++result.stats.saturated_rows;
+    }
     std::size_t c = 0;
     table.columns[c++].push_back(t);
     for (int j = 0; j < n; ++j) table.columns[c++].push_back(q(j));
@@ -408,6 +456,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // A controller sample at t: the held torque for the next period (the left limit `u_left` is in force).
   auto sample_controller = [&](double t) {
     in.measure(t, x.data(), &u_left);
+    if (in.noisy) in.add_noise(), ++result.stats.noisy_samples;
     in.controller->update(in.m, in.u_hold);
   };
 
@@ -470,6 +519,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   }
   accumulate_stats();
   result.stats.final_time = t;
+  if (controller) result.controller = controller->describe();
   return result;
 }
 

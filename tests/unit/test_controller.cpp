@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "flexlink/control/joint_pd.hpp"
+#include "flexlink/control/lqr.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/io/make_controller.hpp"
@@ -136,22 +137,6 @@ double settling_time(const CsvTable& t, double threshold) {
   return 0.0;
 }
 
-// The LQR gain K = R⁻¹BᵀP of ẋ = Ax + Bu, P from the stable invariant subspace of the Hamiltonian matrix.
-Eigen::MatrixXd lqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R) {
-  const Eigen::Index n = A.rows();
-  Eigen::MatrixXd H(2 * n, 2 * n);
-  const Eigen::MatrixXd Rinv = R.inverse();
-  H << A, -B * Rinv * B.transpose(), -Q, -A.transpose();
-  Eigen::EigenSolver<Eigen::MatrixXd> es(H);
-  Eigen::MatrixXcd V(2 * n, n);
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < 2 * n; ++i)
-    if (es.eigenvalues()(i).real() < 0.0) V.col(k++) = es.eigenvectors().col(i);
-  EXPECT_EQ(k, n);
-  const Eigen::MatrixXd P = (V.bottomRows(n) * V.topRows(n).inverse()).real();
-  return Rinv * B.transpose() * P;
-}
-
 TEST(Controller, UserWrittenPdEqualsTheBuiltIn) {
   const Scenario s = default_like();
   const auto plant = make_plant(s.arm);
@@ -186,7 +171,7 @@ TEST(Controller, StateFeedbackOnTheLinearisationDampsFiveTimesFasterThanThePd) {
   // A De Luca-Panzer move of 0.5 rad in 1 s by the rigid bang-bang torque (level 4JΔθ/T², J = J_h + ρℓ³/3 +
   // M_pℓ²) leaves the arm vibrating (1 % modal damping); from that state the default scenario's joint PD
   // (kp 1, kd 0.5: the quickest here of kp ∈ {1, 5, 20, 50} × kd ∈ {0.5, 2}) and an LQR on linearize()'s (A, B)
-  // about the target (Q = diag(10, 1e6·I, 1e-2·I), R = 1; gains from the Hamiltonian's stable subspace), both
+  // about the target (Q = diag(10, 1e6·I, 1e-2·I), R = 1; control/lqr.hpp), both
   // sampled at 1 kHz, regulate the hub at 0.5 rad. Settling: the tip vibration stays within 2 % of its peak
   // under the PD. Measured: PD 1.16 s, LQR 0.16 s (peak torque 1.87 N m against the move's 0.80 N m).
   Scenario s = default_like();
@@ -217,7 +202,7 @@ TEST(Controller, StateFeedbackOnTheLinearisationDampsFiveTimesFasterThanThePd) {
   const Eigen::Index nx = lin.A.rows();
   Eigen::VectorXd weights(nx);
   weights << 10.0, 1e6, 1e6, 1e6, 1e-2, 1e-2, 1e-2, 1e-2;  // θ, δ1..3, then the rates
-  const Eigen::MatrixXd K = lqr(lin.A, lin.B, weights.asDiagonal(), Eigen::MatrixXd::Identity(1, 1));
+  const Eigen::MatrixXd K = -lqr(lin.A, lin.B, weights.asDiagonal(), Eigen::MatrixXd::Identity(1, 1));  // τ = −K x
   Eigen::VectorXd x_d = Eigen::VectorXd::Zero(nx);
   x_d.head(4) = lin.q_d;
   StateFeedback lqr_law(K, x_d, 1000.0);

@@ -3,13 +3,15 @@
 /// The scenario's `controller` section as a Controller object.
 
 #include <memory>
+#include <vector>
 
 #include "flexlink/control/controller.hpp"
 #include "flexlink/io/scenario.hpp"
 
 namespace flexlink {
 
-//! The controller the section describes (a JointPd for `joint_pd`), or nullptr for none.
-std::unique_ptr<Controller> make_controller(const ControllerSpec& spec);
+//! The controller the section describes (JointPd for `joint_pd`, StateFeedback for `state_feedback`), or nullptr
+//! for none. `sensors` are the scenario's: a state-feedback observer reads its outputs through them.
+std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors = {});
 
 }  // namespace flexlink

@@ -6,10 +6,12 @@
 /// Nothing below this header includes yaml-cpp; the loader only fills plain structs.
 
 #include <Eigen/Core>
+#include <complex>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "flexlink/control/state_feedback.hpp"
 #include "flexlink/model/arm.hpp"
 #include "flexlink/sim/options.hpp"
 #include "flexlink/sim/setup.hpp"
@@ -49,13 +51,14 @@ struct TrajectorySpec {
   double snap = 0.0;          //!< wiener_feedforward: its fourth derivative C [rad/s⁴]
 };
 
-enum class ControllerKind { None, JointPd };
+enum class ControllerKind { None, JointPd, StateFeedback };
 
-//! Joint PD u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with zero-order hold.
+//! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
+//! zero-order hold; state_feedback — u = u_d + F Δx (6.103), control/state_feedback.hpp.
 struct ControllerSpec {
   ControllerKind kind = ControllerKind::None;
-  std::vector<double> kp;        //!< [N m/rad], one per joint
-  std::vector<double> kd;        //!< [N m s/rad]
+  std::vector<double> kp;        //!< joint_pd: [N m/rad], one per joint
+  std::vector<double> kd;        //!< joint_pd: [N m s/rad]
   std::vector<double> setpoint;  //!< θ_d [rad]
   double rate = 0.0;             //!< sampling rate [Hz]; 0 = continuous-time law
   //! Add the gravity torque at the set point, u_d = g_θ(θ_d, δ_d) with K δ_d + g_δ(θ_d, δ_d) = 0 (6.85)-(6.86).
@@ -65,6 +68,15 @@ struct ControllerSpec {
   bool rate_from_encoder = false;
   //! Optional moving reference (θ_d(t), θ̇_d(t)); the law then is K_P (θ_d − θ) + K_D (θ̇_d − θ̇).
   std::function<void(double, Eigen::Ref<Eigen::VectorXd>, Eigen::Ref<Eigen::VectorXd>)> reference;
+
+  // state_feedback (StateFeedbackDesign's fields)
+  FeedbackDesign design = FeedbackDesign::Lqr;
+  std::vector<double> q_weight, r_weight;          //!< LQR diagonals: 2 × coordinates, one per joint
+  std::vector<std::complex<double>> poles;         //!< closed-loop poles (2 × coordinates)
+  bool pure_damping = false, decentralised = false;
+  std::vector<std::string> observer_outputs;       //!< sensor channels; empty: full state
+  std::vector<std::complex<double>> observer_poles;
+  double observer_speed = 3.0;
 };
 
 struct OutputSpec {

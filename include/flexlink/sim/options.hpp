@@ -2,6 +2,10 @@
 /// \file options.hpp
 /// Integrator settings; the scenario's `simulate` section fills this struct.
 
+#include <string>
+#include <utility>
+#include <vector>
+
 namespace flexlink {
 
 enum class Integrator {
@@ -17,6 +21,16 @@ struct SimulationOptions {
   double output_rate = 1000.0;   //!< rows per second in the output [Hz]
   double max_step = 0.0;         //!< largest internal step [s]; 0 lets CVODE choose
   long max_steps = 100000;       //!< internal steps allowed between two outputs before giving up
+  //! The amplifier's saturation |τ_j| ≤ limit_j of the commanded torque (open-loop input + controller) before
+  //! the drive [N m]: one per joint, one for all, or empty (none).
+  std::vector<double> torque_limit;
+  //! Measurement noise a sampled controller sees (white, Gaussian, drawn per sample; the recorded rows stay
+  //! noise-free so the loop's response is seen undisturbed): σ of each encoder angle [rad] and rate [rad/s],
+  //! σ per named sensor channel (its unit), and the generator's seed (std::mt19937_64).
+  double noise_joint_angle = 0.0;
+  double noise_joint_rate = 0.0;
+  std::vector<std::pair<std::string, double>> noise_sensors;
+  unsigned long long noise_seed = 1;
 };
 
 const char* to_string(Integrator integrator);

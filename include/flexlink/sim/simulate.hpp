@@ -27,6 +27,9 @@ struct SimulationStats {
   long rhs_evaluations = 0; //!< right-hand side calls (including difference-quotient Jacobians)
   long restarts = 0;        //!< CVodeReInit calls at discontinuities
   double final_time = 0.0;  //!< [s]
+  long saturated_rows = 0;  //!< output rows where a commanded torque exceeded SimulationOptions::torque_limit
+  double peak_demand = 0.0; //!< the largest commanded |τ_j| before the limit, over the rows [N m]
+  long noisy_samples = 0;   //!< controller samples that saw measurement noise
 };
 
 struct SimulationResult {
@@ -34,6 +37,7 @@ struct SimulationResult {
   SimulationStats stats;
   int joints = 0, dofs = 0;         //!< of the simulated plant
   std::size_t sensor_channels = 0;  //!< sensor columns (after tip_y)
+  std::string controller;           //!< the controller's describe() after the run ("" open loop)
 
   //! The output times t_k (rows).
   Eigen::VectorXd t() const;
