@@ -1,6 +1,9 @@
 #include "flexlink/control/joint_pd.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <sstream>
 
 #include "flexlink/dynamics/linearize.hpp"
@@ -12,7 +15,7 @@ namespace {
 const char* kWho = "controller 'joint_pd': ";
 
 // One value per joint: n given, one for all, or none (zeros) where `optional`.
-Eigen::VectorXd per_joint(const std::vector<double>& v, int n, const char* what, bool optional) {
+Eigen::VectorXd joint_values(const std::vector<double>& v, int n, const char* what, bool optional) {
   if (v.empty() && optional) return Eigen::VectorXd::Zero(n);
   if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
   if (static_cast<int>(v.size()) != n)
@@ -41,9 +44,9 @@ ControllerReads JointPd::reads() const {
 
 void JointPd::reset(const Plant& plant) {
   const int n = plant.joints();
-  kp_ = per_joint(gains_.kp, n, "kp", false);
-  kd_ = per_joint(gains_.kd, n, "kd", false);
-  setpoint_ = per_joint(gains_.setpoint, n, "setpoint", true);
+  kp_ = joint_values(gains_.kp, n, "kp", false);
+  kd_ = joint_values(gains_.kd, n, "kd", false);
+  setpoint_ = joint_values(gains_.setpoint, n, "setpoint", true);
   u_gravity_ = Eigen::VectorXd::Zero(n);
   if (gains_.gravity_compensation)
     u_gravity_ = equilibrium_gravity_torque(plant, std::vector<double>(setpoint_.data(), setpoint_.data() + n));
@@ -74,6 +77,44 @@ std::string JointPd::describe() const {
   if (gains_.rate > 0.0) o << ", sampled at " << gains_.rate << " Hz";
   o << ")";
   return o.str();
+}
+
+PdStability pd_stability(const Plant& plant, const std::vector<double>& kp) {
+  const int n = plant.joints(), nq = plant.dofs();
+  PdStability r;
+  const Eigen::VectorXd k = joint_values(kp, n, "kp", false);
+  r.kp_min = k.minCoeff();
+  const Eigen::MatrixXd Kdd = plant.stiffness_matrix().bottomRightCorner(nq - n, nq - n);
+  r.k_min = nq > n ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Kdd + Kdd.transpose()), Eigen::EigenvaluesOnly)
+                         .eigenvalues()
+                         .minCoeff()
+                   : std::numeric_limits<double>::infinity();
+  if (plant.arm().gravity.norm() == 0.0) return r;
+  auto norm_at = [&](const Eigen::VectorXd& theta) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(nq);
+    q.head(n) = theta;
+    double worst = gravity_jacobian(plant, q).operatorNorm();
+    worst = std::max(worst, gravity_jacobian(plant, static_equilibrium(plant, theta)).operatorNorm());
+    return worst;
+  };
+  const int grid = 24;
+  Eigen::VectorXd theta(n);
+  if (n <= 2) {
+    const int count = n == 1 ? grid : grid * grid;
+    for (int c = 0; c < count; ++c) {
+      theta(0) = 2.0 * M_PI * (c % grid) / grid - M_PI;
+      if (n == 2) theta(1) = 2.0 * M_PI * (c / grid) / grid - M_PI;
+      r.alpha = std::max(r.alpha, norm_at(theta));
+    }
+  } else {
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> turn(-M_PI, M_PI);
+    for (int c = 0; c < 2000; ++c) {
+      for (int j = 0; j < n; ++j) theta(j) = turn(rng);
+      r.alpha = std::max(r.alpha, norm_at(theta));
+    }
+  }
+  return r;
 }
 
 }  // namespace flexlink

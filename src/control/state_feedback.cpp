@@ -18,7 +18,7 @@ const char* kSf = "controller 'state_feedback': ";
 
 [[noreturn]] void fail(const std::string& what) { throw InputError(kSf + what); }
 
-Eigen::VectorXd joint_values(const std::vector<double>& v, int n, const char* what) {
+Eigen::VectorXd joint_vector(const std::vector<double>& v, int n, const char* what) {
   if (v.empty()) return Eigen::VectorXd::Zero(n);
   if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
   if (static_cast<int>(v.size()) != n)
@@ -57,7 +57,7 @@ ControllerReads StateFeedback::reads() const {
 
 void StateFeedback::reset(const Plant& plant) {
   const int n = plant.joints(), nq = plant.dofs(), nx = 2 * nq;
-  const Eigen::VectorXd theta_d = joint_values(design_.setpoint, n, "setpoint");
+  const Eigen::VectorXd theta_d = joint_vector(design_.setpoint, n, "setpoint");
   u_d_ = equilibrium_gravity_torque(plant, std::vector<double>(theta_d.data(), theta_d.data() + n), &q_d_);
   const Linearization lin = linearize(plant, q_d_);
 

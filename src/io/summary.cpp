@@ -1,10 +1,19 @@
 #include <cmath>
 #include <sstream>
 
+#include "flexlink/control/joint_pd.hpp"
 #include "flexlink/io/make_controller.hpp"
 #include "flexlink/io/run.hpp"
 
 namespace flexlink {
+namespace {
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
+}
+}  // namespace
 
 std::string simulation_summary(const Plant& plant, const Scenario& s, const SimulationResult& r,
                                const std::string& out) {
@@ -46,6 +55,14 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
   if (!r.controller.empty()) o << r.controller;
   else if (const auto controller = make_controller(s.controller, s.sensors)) o << controller->describe();
   else o << "none";
+  if (s.controller.kind == ControllerKind::JointPd && s.controller.gravity_compensation && s.arm.gravity.norm() > 0.0) {
+    const PdStability c = pd_stability(plant, s.controller.kp);  // Theorem 6.1's sufficient condition (6.87)
+    if (c.holds())
+      o << " (6.87 holds: lambda_min(K_P) " << c.kp_min << " and lambda_min(K) " << c.k_min << " > alpha " << c.alpha << ")";
+    else
+      o << " (WARNING: 6.87 fails, " << (c.kp_min <= c.alpha ? "lambda_min(K_P) " + fmt(c.kp_min) : "lambda_min(K) " + fmt(c.k_min))
+        << " <= alpha " << c.alpha << " of (6.83): global convergence to the set point is not guaranteed)";
+  }
   if (!s.simulate.torque_limit.empty()) {
     o << "; torque limit " << s.simulate.torque_limit[0] << (s.simulate.torque_limit.size() > 1 ? " N m (joint 1)" : " N m");
     if (r.stats.saturated_rows > 0)

@@ -300,5 +300,81 @@ TEST(Controller, ClonesKeepTheirOwnMemory) {
   EXPECT_DOUBLE_EQ(tau(0), -0.4);
 }
 
+
+TEST(Controller, TorqueLimitSaturatesTheCommandAndIsReported) {
+  // The default-like PD (kp 1, kd 0.5) asks 0.5 N m at t = 0 for the 0.5 rad step; a 0.2 N m limit clips it. Every
+  // recorded τ is within the limit, the rows where the demand exceeded it are counted, and the summary says so;
+  // a limit never reached leaves the run byte-identical to one without.
+  Scenario s = default_like();
+  s.sensors.clear();
+  s.simulate.output_rate = 1000.0;
+  const auto plant = make_plant(s.arm);
+  const SimulationResult free = simulate(*plant, s);
+  s.simulate.torque_limit = {0.2};
+  const SimulationResult clipped = simulate(*plant, s);
+  const auto& tau = clipped.table.column("tau1");
+  EXPECT_LE(*std::max_element(tau.begin(), tau.end()), 0.2);
+  EXPECT_GT(clipped.stats.saturated_rows, 10);
+  EXPECT_GE(clipped.stats.peak_demand, 0.5);  // kp × 0.5 rad at t = 0, more when the hub swings back (kd θ̇)
+  const std::string summary = simulation_summary(*plant, s, clipped, "");
+  EXPECT_NE(summary.find("torque limit 0.2 N m HIT on " + std::to_string(clipped.stats.saturated_rows) + " of 2001 rows (peak demand 0.6"),
+            std::string::npos) << summary;
+  s.simulate.torque_limit = {10.0};
+  const SimulationResult roomy = simulate(*plant, s);
+  EXPECT_EQ(roomy.stats.saturated_rows, 0);
+  EXPECT_EQ(max_relative_difference(roomy.table, free.table), 0.0);
+  s.simulate.torque_limit = {-1.0};
+  EXPECT_EQ(message_of([&] { simulate(*plant, s); }), "simulate.torque_limit: every limit must be > 0 N m");
+}
+
+TEST(Controller, MeasurementNoiseReachesTheSampledLawWithItsSigma) {
+  // Encoder noise σ = 1e-3 rad on the PD sampled at 1 kHz: the commanded torque differs from the noise-free run by
+  // kp·n_k (plus the small change of the state it causes), so its standard deviation is kp σ = 1e-3 N m within 10 %;
+  // the same seed repeats the run exactly, another seed does not. A continuous law cannot take per-sample noise.
+  Scenario s = default_like();
+  s.sensors.clear();
+  s.simulate.output_rate = 1000.0;
+  s.simulate.duration = 1.0;
+  const auto plant = make_plant(s.arm);
+  const SimulationResult clean = simulate(*plant, s);
+  s.simulate.noise_joint_angle = 1e-3;
+  s.simulate.noise_seed = 7;
+  const SimulationResult noisy = simulate(*plant, s), again = simulate(*plant, s);
+  EXPECT_EQ(noisy.stats.noisy_samples, 1001);
+  const auto &a = clean.table.column("tau1"), &b = noisy.table.column("tau1");
+  double sum = 0.0, sum2 = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) sum += b[k] - a[k], sum2 += (b[k] - a[k]) * (b[k] - a[k]);
+  const double n = static_cast<double>(a.size()), sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
+  EXPECT_NEAR(sd, 1e-3, 1e-4);
+  EXPECT_EQ(max_relative_difference(noisy.table, again.table), 0.0);
+  s.simulate.noise_seed = 8;
+  EXPECT_GT(max_relative_difference(simulate(*plant, s).table, noisy.table), 0.0);
+  EXPECT_NE(simulation_summary(*plant, s, noisy, "").find("measurement noise on 1001 controller samples"), std::string::npos);
+  s.controller.rate = 0.0;
+  EXPECT_EQ(message_of([&] { simulate(*plant, s); }).rfind("simulate.measurement_noise: controller 'joint_pd' is continuous", 0), 0u);
+}
+
+TEST(Controller, SaturationAndNoiseFromYaml) {
+  const std::string arm = "links:\n  - {length: 0.7, linear_density: 2.975, flexural_rigidity: 2.4507, hub: {inertia: 1.95e-3}, "
+                          "modes: {basis: unconstrained, count: 2}}\nsensors:\n  - {name: strain_base, type: strain, link: 1, position: 0.02, "
+                          "half_thickness: 0.0005}\ncontroller: {type: joint_pd, kp: 1, kd: 0.5, setpoint: 0.5, rate: 100}\n";
+  const Scenario s = parse_scenario(arm + "simulate: {torque_limit: 0.3, measurement_noise: {joint_angle: 1.0e-4, "
+                                          "joint_rate: 2.0e-3, sensors: {strain_base: 1.0e-7}, seed: 5}}\n");
+  EXPECT_EQ(s.simulate.torque_limit, std::vector<double>{0.3});
+  EXPECT_EQ(s.simulate.noise_joint_angle, 1e-4);
+  EXPECT_EQ(s.simulate.noise_joint_rate, 2e-3);
+  ASSERT_EQ(s.simulate.noise_sensors.size(), 1u);
+  EXPECT_EQ(s.simulate.noise_sensors[0].first, "strain_base");
+  EXPECT_EQ(s.simulate.noise_seed, 5u);
+  EXPECT_EQ(message_of([&] { parse_scenario(arm + "simulate: {measurement_noise: {sensors: {tip: 1}}}\n", "n.yaml"); })
+                .rfind("n.yaml:6:42: simulate.measurement_noise.sensors.tip: unknown key (allowed here: strain_base)", 0),
+            0u)
+      << message_of([&] { parse_scenario(arm + "simulate: {measurement_noise: {sensors: {tip: 1}}}\n", "n.yaml"); });
+  EXPECT_EQ(message_of([&] { parse_scenario(arm + "simulate: {torque_limit: [0.1, 0.2]}\n", "n.yaml"); })
+                .rfind("n.yaml:6:26: simulate.torque_limit: expected 1 value (one per joint), got 2", 0),
+            0u)
+      << message_of([&] { parse_scenario(arm + "simulate: {torque_limit: [0.1, 0.2]}\n", "n.yaml"); });
+}
+
 }  // namespace
 }  // namespace flexlink

@@ -281,6 +281,24 @@ TEST(StateFeedback, ObserverOnTheHubEncoderAndAStrainGaugeSettlesAsTheFullStateL
   EXPECT_LT(std::abs(p_b - designed), 0.1 * std::abs(designed)) << p_b << " against the design's " << designed;
 }
 
+TEST(StateFeedback, ObserverOnATipAccelerometer) {
+  // The observer of deluca_panzer_observer.yaml fed by the hub encoder and a tip accelerometer instead of the
+  // strain gauge: the accelerometer reads the torque in force (D ≠ 0 in the output equation), which the observer
+  // subtracts. Settling of the tip within 10 % of the full-state law's.
+  Scenario full = load_scenario(scenario_path("deluca_panzer_state_feedback.yaml"));
+  Scenario obs = load_scenario(scenario_path("deluca_panzer_observer.yaml"));
+  SensorSpec acc;
+  acc.name = "tip_acc";
+  acc.kind = SensorKind::TipAcceleration;
+  acc.link = 1;
+  obs.sensors.push_back(acc);
+  obs.controller.observer_outputs = {"hub_angle", "tip_acc"};
+  const SimulationResult a = simulate(full), b = simulate(obs);
+  const double t_a = tip_settling(a.table, 0.5, 0.02), t_b = tip_settling(b.table, 0.5, 0.02);
+  RecordProperty("settling_accelerometer_observer_s", std::to_string(t_b));
+  EXPECT_NEAR(t_b, t_a, 0.1 * t_a) << "full state " << t_a << " s, accelerometer observer " << t_b << " s";
+}
+
 TEST(StateFeedback, ZeroOrderHoldAt1kHzTracksTheContinuousLaw) {
   // The same law continuous (evaluated in the right-hand side) and sampled at 1 kHz: the deflection histories
   // agree within 10 % of their peak, and the settling times within 10 %.

@@ -45,4 +45,17 @@ class JointPd final : public Controller {
   bool first_sample_ = true;
 };
 
+//! The sufficient condition (6.87) of Theorem 6.1 for PD + gravity compensation: λ_min(diag(K_P, K)) > α with α
+//! of (6.83), the bound on ‖∂g/∂q‖. α is evaluated, not proven: the largest spectral norm of the analytic ∂g/∂q over
+//! a grid of joint angles (24 per joint, each over a full turn, for up to two joints; 2000 seeded random
+//! configurations beyond), each at δ = 0 and at the static deflection there (static_equilibrium) — the bound holds
+//! for deflections up to the static ones. K is the elastic stiffness of the δδ block.
+struct PdStability {
+  double alpha = 0.0;         //!< α of (6.83) [N m/rad]
+  double kp_min = 0.0;        //!< λ_min(K_P)
+  double k_min = 0.0;         //!< λ_min(K) (δδ block; +inf without modes)
+  bool holds() const { return kp_min > alpha && k_min > alpha; }  //!< (6.87)
+};
+PdStability pd_stability(const Plant& plant, const std::vector<double>& kp);
+
 }  // namespace flexlink
