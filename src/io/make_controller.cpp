@@ -2,9 +2,11 @@
 
 #include <algorithm>
 
+#include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/error.hpp"
+#include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/sensors.hpp"
 
 namespace flexlink {
@@ -62,13 +64,43 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& spec, cons
   return std::make_unique<StateFeedback>(std::move(d));
 }
 
+JointReference quintic_of(const ControllerSpec& spec) {
+  const auto vec = [](const std::vector<double>& v) { return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size())); };
+  return quintic_reference(vec(spec.reference_from), vec(spec.reference_to), spec.reference_start, spec.reference_duration);
+}
+
+std::unique_ptr<Controller> make_inversion(const ControllerSpec& spec) {
+  InversionGains g;
+  g.kp = spec.kp;
+  g.kd = spec.kd;
+  g.setpoint = spec.setpoint;
+  if (spec.quintic) g.reference = quintic_of(spec);
+  g.output = spec.output;
+  g.rate = spec.rate;
+  return std::make_unique<Inversion>(std::move(g));
+}
+
+std::unique_ptr<Controller> make_inversion_feedforward(const ControllerSpec& spec, const Plant* plant) {
+  if (!plant) throw InputError("controller 'inversion_feedforward': its nominal needs the arm's model (make_controller's plant)");
+  if (!spec.quintic) throw InputError("controller 'inversion_feedforward': needs a reference");
+  InversionFeedforwardGains g;
+  g.kp = spec.kp;
+  g.kd = spec.kd;
+  g.scheduled = spec.scheduled_gains;
+  g.nominal = inversion_nominal(*plant, quintic_of(spec), spec.nominal_duration, spec.rate);
+  return std::make_unique<InversionFeedforward>(std::move(g));
+}
+
 }  // namespace
 
-std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors) {
+std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors,
+                                            const Plant* plant) {
   switch (spec.kind) {
     case ControllerKind::None: return nullptr;
     case ControllerKind::JointPd: return make_joint_pd(spec);
     case ControllerKind::StateFeedback: return make_state_feedback(spec, sensors);
+    case ControllerKind::Inversion: return make_inversion(spec);
+    case ControllerKind::InversionFeedforward: return make_inversion_feedforward(spec, plant);
   }
   return nullptr;
 }

@@ -25,7 +25,7 @@ SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
     apply_plan(plan_torque(scenario), planned);
   }
   const Scenario& s = planned.trajectory.kind != TrajectoryKind::None ? planned : scenario;
-  const std::unique_ptr<Controller> controller = make_controller(s.controller, s.sensors);
+  const std::unique_ptr<Controller> controller = make_controller(s.controller, s.sensors, &plant);
   return simulate(plant, simulation_setup(s), controller.get());
 }
 

@@ -912,14 +912,43 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
 ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_t states,
                                   const std::vector<std::string>& channels) const {
   const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
-                           "poles", "pure_damping", "decentralised", "observer"});
+                           "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains"});
   ControllerSpec spec;
-  spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback"),
-                                     {{"joint_pd", ControllerKind::JointPd}, {"state_feedback", ControllerKind::StateFeedback}});
+  spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward"),
+                                     {{"joint_pd", ControllerKind::JointPd},
+                                      {"state_feedback", ControllerKind::StateFeedback},
+                                      {"inversion", ControllerKind::Inversion},
+                                      {"inversion_feedforward", ControllerKind::InversionFeedforward}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
   if (const Value* rate = map.find("rate")) spec.rate = nonnegative(*rate);
+  if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward) {
+    const bool ff = spec.kind == ControllerKind::InversionFeedforward;
+    if (ff) map.only({"type", "kp", "kd", "rate", "reference", "gains"}, "an inversion_feedforward controller");
+    else map.only({"type", "kp", "kd", "setpoint", "rate", "reference", "output"}, "an inversion controller");
+    spec.kp = reals(map.require("kp", "K_P of (6.110) in 1/s^2, " + per_joint), joints, per_joint, true);
+    spec.kd = reals(map.require("kd", "K_D of (6.110) in 1/s, " + per_joint), joints, per_joint, true);
+    if (const Value* o = map.find("output")) {
+      spec.output = choice<InversionOutput>(*o, {{"joints", InversionOutput::Joints}, {"tip", InversionOutput::Tip}});
+      if (spec.output == InversionOutput::Tip && joints != 1) fail(*o, "the tip output is defined for one link");
+    }
+    if (const Value* g = map.find("gains")) spec.scheduled_gains = choice<bool>(*g, {{"scheduled", true}, {"constant", false}});
+    const Value* ref = ff ? &map.require("reference", "the joint motion to track: {type: quintic, to, start, duration}")
+                          : map.find("reference");
+    if (ref) {
+      const Map r(*this, *ref, {"type", "to", "start", "duration"});
+      choice<int>(r.require("type", "quintic"), {{"quintic", 0}});
+      spec.quintic = true;
+      spec.reference_to = reals(r.require("to", "the end angles [rad], " + per_joint), joints, per_joint, false);
+      if (const Value* st = r.find("start")) spec.reference_start = nonnegative(*st);
+      spec.reference_duration = positive(r.require("duration", "the motion's duration [s]"));
+      if (map.find("setpoint")) fail(*ref, "give either a setpoint or a reference, not both");
+    }
+    if (ff && !(spec.rate > 0.0))
+      fail(map.self(), "an inversion_feedforward controller is sampled (its nominal is tabulated at the samples): give a rate > 0");
+    return spec;
+  }
   if (spec.kind == ControllerKind::JointPd) {
     map.only({"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative"}, "a joint_pd controller");
     spec.kp = reals(map.require("kp", "proportional gains in N m/rad, " + per_joint), joints, per_joint, true);
@@ -1196,15 +1225,20 @@ Scenario Parser::parse(const std::string& text_in) {
   if (const Value* x = top.find("controller")) s.controller = controller(*x, n, 2 * (n + modes), sensor_columns(s.sensors));
   if (const Value* x = top.find("trajectory")) {
     if (top.find("input")) fail(*x, "trajectory and input are exclusive: the trajectory's torque is the input");
-    if (s.controller.kind == ControllerKind::StateFeedback)
-      fail(*x, "a state_feedback controller regulates about its set point and would fight the planned motion; track a "
-               "trajectory with a joint_pd controller");
+    if (s.controller.kind != ControllerKind::None && s.controller.kind != ControllerKind::JointPd)
+      fail(*x, "only a joint_pd controller tracks a planned trajectory (state_feedback regulates about its set point; "
+               "the inversion laws take a `reference`)");
     s.trajectory = trajectory(*x, s.arm.links);
     if (s.trajectory.kind == TrajectoryKind::WienerFeedforward && s.controller.kind != ControllerKind::JointPd)
       fail(*x, "a wiener_feedforward trajectory commands the motor angle (seed 002 (38)): it needs a controller of "
                "type joint_pd, the inner motor position loop that tracks it");
   }
   if (const Value* x = top.find("simulate")) s.simulate = simulate(*x, n, sensor_columns(s.sensors));
+  s.controller.nominal_duration = s.simulate.duration;
+  if (s.controller.quintic) {  // the reference starts where the arm does
+    s.controller.reference_from = s.initial.theta;
+    s.controller.reference_from.resize(n, 0.0);
+  }
   if (const Value* x = top.find("output")) s.output = output(*x, s.input);
   return s;
 }

@@ -53,7 +53,7 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
   }
   o << "; controller: ";
   if (!r.controller.empty()) o << r.controller;
-  else if (const auto controller = make_controller(s.controller, s.sensors)) o << controller->describe();
+  else if (const auto controller = make_controller(s.controller, s.sensors, &plant)) o << controller->describe();
   else o << "none";
   if (s.controller.kind == ControllerKind::JointPd && s.controller.gravity_compensation && s.arm.gravity.norm() > 0.0) {
     const PdStability c = pd_stability(plant, s.controller.kp);  // Theorem 6.1's sufficient condition (6.87)

@@ -357,7 +357,9 @@ TEST(StateFeedback, PolePlacementPureDampingAndDecentralisedGains) {
   for (int c = 0; c < nq; ++c) {
     const int owner = c < 2 ? c : (c - 2 < m1 ? 0 : 1);
     for (int j = 0; j < 2; ++j)
-      if (owner != j) EXPECT_EQ(dec.gain()(j, c), 0.0) << j << "," << c;
+      if (owner != j) {
+        EXPECT_EQ(dec.gain()(j, c), 0.0) << j << "," << c;
+      }
   }
   EXPECT_LT(dec.closed_loop_poles().real().maxCoeff(), 0.0);
 }

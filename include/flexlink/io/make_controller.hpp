@@ -10,8 +10,10 @@
 
 namespace flexlink {
 
-//! The controller the section describes (JointPd for `joint_pd`, StateFeedback for `state_feedback`), or nullptr
-//! for none. `sensors` are the scenario's: a state-feedback observer reads its outputs through them.
-std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors = {});
+//! The controller the section describes (JointPd, StateFeedback, Inversion, InversionFeedforward), or nullptr for
+//! none. `sensors` are the scenario's: a state-feedback observer reads its outputs through them. `plant` is the
+//! model an inversion_feedforward's nominal is computed on (required for that law: InputError without it).
+std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors = {},
+                                            const Plant* plant = nullptr);
 
 }  // namespace flexlink

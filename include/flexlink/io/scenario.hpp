@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "flexlink/control/inversion.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/model/arm.hpp"
 #include "flexlink/sim/options.hpp"
@@ -51,7 +52,7 @@ struct TrajectorySpec {
   double snap = 0.0;          //!< wiener_feedforward: its fourth derivative C [rad/s⁴]
 };
 
-enum class ControllerKind { None, JointPd, StateFeedback };
+enum class ControllerKind { None, JointPd, StateFeedback, Inversion, InversionFeedforward };
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
 //! zero-order hold; state_feedback — u = u_d + F Δx (6.103), control/state_feedback.hpp.
@@ -77,6 +78,14 @@ struct ControllerSpec {
   std::vector<std::string> observer_outputs;       //!< sensor channels; empty: full state
   std::vector<std::complex<double>> observer_poles;
   double observer_speed = 3.0;
+
+  // inversion, inversion_feedforward (control/inversion.hpp): kp [1/s²], kd [1/s] of (6.110)
+  InversionOutput output = InversionOutput::Joints;  //!< inversion only
+  bool scheduled_gains = true;                       //!< inversion_feedforward: (6.120)-(6.121), else (6.122)
+  bool quintic = false;                              //!< a `reference: {type: quintic, …}` was given
+  std::vector<double> reference_from, reference_to;  //!< θ at its start (initial.theta) and end [rad]
+  double reference_start = 0.0, reference_duration = 0.0;  //!< [s]
+  double nominal_duration = 0.0;                     //!< inversion_feedforward: the nominal's length (simulate.duration)
 };
 
 struct OutputSpec {
