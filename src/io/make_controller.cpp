@@ -5,6 +5,7 @@
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/state_feedback.hpp"
+#include "flexlink/control/tip_regulation.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/sensors.hpp"
@@ -101,6 +102,15 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
     case ControllerKind::StateFeedback: return make_state_feedback(spec, sensors);
     case ControllerKind::Inversion: return make_inversion(spec);
     case ControllerKind::InversionFeedforward: return make_inversion_feedforward(spec, plant);
+    case ControllerKind::TipRegulation: {
+      TipRegulationGains g;
+      g.tip = Eigen::Vector2d(spec.tip.at(0), spec.tip.at(1));
+      g.kp = spec.kp;
+      g.kd = spec.kd;
+      g.rate = spec.rate;
+      g.elbow_positive = spec.elbow_positive;
+      return std::make_unique<TipRegulation>(std::move(g));
+    }
   }
   return nullptr;
 }

@@ -912,17 +912,30 @@ TrajectorySpec Parser::trajectory(const Value& v, const std::vector<LinkSpec>& l
 ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_t states,
                                   const std::vector<std::string>& channels) const {
   const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
-                           "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains"});
+                           "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
+                           "elbow"});
   ControllerSpec spec;
-  spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward"),
+  spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
+                                                         "tip_regulation"),
                                      {{"joint_pd", ControllerKind::JointPd},
                                       {"state_feedback", ControllerKind::StateFeedback},
                                       {"inversion", ControllerKind::Inversion},
-                                      {"inversion_feedforward", ControllerKind::InversionFeedforward}});
+                                      {"inversion_feedforward", ControllerKind::InversionFeedforward},
+                                      {"tip_regulation", ControllerKind::TipRegulation}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
   if (const Value* rate = map.find("rate")) spec.rate = nonnegative(*rate);
+  if (spec.kind == ControllerKind::TipRegulation) {
+    map.only({"type", "tip", "kp", "kd", "rate", "elbow"}, "a tip_regulation controller");
+    spec.kp = reals(map.require("kp", "the joint PD's gains in N m/rad, " + per_joint), joints, per_joint, true);
+    spec.kd = reals(map.require("kd", "the joint PD's gains in N m s/rad, " + per_joint), joints, per_joint, true);
+    const Value& tip = map.require("tip", "the tip position p_d [x, y] in m");
+    spec.tip = reals(tip, 2, "x and y in m", false);
+    if (joints > 2) fail(tip, "tip regulation is defined for one or two joints");
+    if (const Value* e = map.find("elbow")) spec.elbow_positive = choice<bool>(*e, {{"positive", true}, {"negative", false}});
+    return spec;
+  }
   if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward) {
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
     if (ff) map.only({"type", "kp", "kd", "rate", "reference", "gains"}, "an inversion_feedforward controller");

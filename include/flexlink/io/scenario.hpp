@@ -52,7 +52,7 @@ struct TrajectorySpec {
   double snap = 0.0;          //!< wiener_feedforward: its fourth derivative C [rad/s⁴]
 };
 
-enum class ControllerKind { None, JointPd, StateFeedback, Inversion, InversionFeedforward };
+enum class ControllerKind { None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation };
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
 //! zero-order hold; state_feedback — u = u_d + F Δx (6.103), control/state_feedback.hpp.
@@ -86,6 +86,10 @@ struct ControllerSpec {
   std::vector<double> reference_from, reference_to;  //!< θ at its start (initial.theta) and end [rad]
   double reference_start = 0.0, reference_duration = 0.0;  //!< [s]
   double nominal_duration = 0.0;                     //!< inversion_feedforward: the nominal's length (simulate.duration)
+
+  // tip_regulation (control/tip_regulation.hpp): kp, kd of the joint PD
+  std::vector<double> tip;                           //!< p_d [m]
+  bool elbow_positive = true;
 };
 
 struct OutputSpec {
