@@ -6,13 +6,16 @@
 #include "flexlink/parse.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/dynamics/transfer.hpp"
+#include "flexlink/control/two_time_scale.hpp"
+#include "flexlink/io/make_controller.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/io/tables.hpp"
 #include "flexlink/modes/make_basis.hpp"
 
 static const char* kUsage =
     "usage: flexmodes SCENARIO.yaml [--transfer hub|tip|point:X | --shapes N [--link I] [--derivative D]\n"
-    "                 | --arm free|clamped | --bode hub|tip --from F0 --to F1 [--points N]] [-o OUT.csv]\n"
+    "                 | --arm free|clamped | --bode hub|tip --from F0 --to F1 [--points N] | --fast-poles N]\n"
+    "                 [-o OUT.csv]\n"
     "Without an option: CSV link,mode,omega_rad_s,freq_hz for every mode of every link's basis.\n"
     "--transfer OUT   poles, zeros and gain of the torque-to-OUT transfer function of a one-link arm\n"
     "                 (finite model of the scenario's basis) as kind,re,im rows; hub is the joint angle,\n"
@@ -26,6 +29,8 @@ static const char* kUsage =
     "                 free joints the pendulum modes listed too (omega < 0: unstable, its growth rate).\n"
     "--bode OUT       freq_hz,mag_db,phase_deg of the distributed (exact Euler-Bernoulli) torque-to-OUT\n"
     "                 response, OUT = hub or tip, at --points (default 400) log-spaced frequencies [Hz].\n"
+    "--fast-poles N   theta1,...,re1,im1,... : the closed-loop poles of the fast subsystem (6.133) under the\n"
+    "                 scenario's two_time_scale controller's fast gains, on an N-per-joint grid of joint angles.\n"
     "-o OUT.csv       write to a file (atomically) instead of stdout.\n"
     "Exit codes: 0 success, 1 failure while running, 2 bad input.\n";
 
@@ -46,7 +51,7 @@ double number_option(const std::string& name, const std::string& v) {
 int main(int argc, char** argv) {
   return flexlink::app::run(argc, argv, "flexmodes", kUsage, [](const std::vector<std::string>& args) {
     std::string scenario_path, transfer, bode, arm, out = "-";
-    int shapes = 0, link = 1, derivative = 0, points = 400;
+    int shapes = 0, link = 1, derivative = 0, points = 400, fast = 0;
     double f0 = NAN, f1 = NAN;
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
@@ -59,18 +64,30 @@ int main(int argc, char** argv) {
       else if (a == "--from") f0 = number_option(a, flexlink::app::option_value(args, i));
       else if (a == "--to") f1 = number_option(a, flexlink::app::option_value(args, i));
       else if (a == "--points") points = integer_option(a, flexlink::app::option_value(args, i));
+      else if (a == "--fast-poles") fast = integer_option(a, flexlink::app::option_value(args, i));
       else if (a == "-o" || a == "--output") out = flexlink::app::option_value(args, i);
       else if (!a.empty() && a[0] == '-') throw flexlink::InputError("unknown option " + a + " (see --help)");
       else if (scenario_path.empty()) scenario_path = a;
       else throw flexlink::InputError("unexpected argument " + a);
     }
     if (scenario_path.empty()) throw flexlink::InputError("no scenario given (see --help)");
-    if (!transfer.empty() + (shapes != 0) + !bode.empty() + !arm.empty() > 1)
-      throw flexlink::InputError("--transfer, --shapes, --bode and --arm are exclusive: give one");
+    if (!transfer.empty() + (shapes != 0) + !bode.empty() + !arm.empty() + (fast != 0) > 1)
+      throw flexlink::InputError("--transfer, --shapes, --bode, --arm and --fast-poles are exclusive: give one");
     if (bode.empty() && (!std::isnan(f0) || !std::isnan(f1))) throw flexlink::InputError("--from/--to go with --bode");
     const flexlink::Scenario s = flexlink::load_scenario(scenario_path);
     const int n_links = static_cast<int>(s.arm.links.size());
 
+    if (fast != 0) {
+      if (fast < 1 || fast > 1000) throw flexlink::InputError("--fast-poles: N must be in [1, 1000]");
+      if (s.controller.kind != flexlink::ControllerKind::TwoTimeScale)
+        throw flexlink::InputError("--fast-poles needs a scenario whose controller is of type two_time_scale");
+      const auto plant = flexlink::make_plant(s.arm);
+      const auto c = flexlink::make_controller(s.controller, s.sensors, plant.get());
+      c->reset(*plant);
+      const auto& tts = dynamic_cast<const flexlink::TwoTimeScale&>(*c);
+      flexlink::write_csv(flexlink::fast_pole_scan(*plant, tts.fast_gain(), fast), out);
+      return 0;
+    }
     if (!transfer.empty()) {
       const flexlink::OneLinkPlant plant(s.arm);  // InputError for more than one link
       const auto output = flexlink::parse_transfer_output(transfer, s.arm.links[0].length);

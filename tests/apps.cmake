@@ -84,6 +84,14 @@ flexlink_app_test(app.flexmodes.point_outside_link -DCMD=$<TARGET_FILE:flexmodes
 flexlink_app_test(app.flexmodes.exclusive_options -DCMD=$<TARGET_FILE:flexmodes>
   "-DARGS=${SCENARIOS}/deluca_panzer_2008.yaml|--transfer|hub|--shapes|5" -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON
   "-DSTDERR_REGEX=exclusive")
+# --fast-poles (issue #12): the two-time-scale law's fast closed-loop poles over a 3 × 3 grid (from −π to π/3), and refused
+# for a scenario without that controller.
+flexlink_app_test(app.flexmodes.fast_poles -DCMD=$<TARGET_FILE:flexmodes>
+  "-DARGS=${SCENARIOS}/two_link_two_time_scale.yaml|--fast-poles|3"
+  "-DSTDOUT_REGEX=^theta1,theta2,re1,im1,re2,im2,re3,im3,re4,im4,re5,im5,re6,im6,re7,im7,re8,im8\n-3\\.14159[0-9]*,-3\\.14159[0-9]*,.*\n1\\.047[0-9]*,1\\.047[0-9]*,[^\n]*\n$")
+flexlink_app_test(app.flexmodes.fast_poles_needs_the_law -DCMD=$<TARGET_FILE:flexmodes>
+  "-DARGS=${SCENARIOS}/default.yaml|--fast-poles|3" -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON
+  "-DSTDERR_REGEX=--fast-poles needs a scenario whose controller is of type two_time_scale")
 
 # flextraj (issue #5): the De Luca-Panzer plan at level 1.2 N m with its summary, and bad input.
 flexlink_app_test(app.flextraj.deluca_panzer -DCMD=$<TARGET_FILE:flextraj>

@@ -6,6 +6,7 @@
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/control/tip_regulation.hpp"
+#include "flexlink/control/two_time_scale.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/sensors.hpp"
@@ -102,6 +103,17 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
     case ControllerKind::StateFeedback: return make_state_feedback(spec, sensors);
     case ControllerKind::Inversion: return make_inversion(spec);
     case ControllerKind::InversionFeedforward: return make_inversion_feedforward(spec, plant);
+    case ControllerKind::TwoTimeScale: {
+      TwoTimeScaleGains g;
+      g.kp = spec.kp;
+      g.kd = spec.kd;
+      g.setpoint = spec.setpoint;
+      if (spec.quintic) g.reference = quintic_of(spec);
+      g.fast_poles = complex_vector(spec.fast_poles);
+      g.fast_damping = spec.fast_damping;
+      g.rate = spec.rate;
+      return std::make_unique<TwoTimeScale>(std::move(g));
+    }
     case ControllerKind::TipRegulation: {
       TipRegulationGains g;
       g.tip = Eigen::Vector2d(spec.tip.at(0), spec.tip.at(1));

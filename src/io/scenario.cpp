@@ -913,15 +913,16 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                                   const std::vector<std::string>& channels) const {
   const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
                            "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
-                           "elbow"});
+                           "elbow", "fast_poles", "fast_damping"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
-                                                         "tip_regulation"),
+                                                         "tip_regulation | two_time_scale"),
                                      {{"joint_pd", ControllerKind::JointPd},
                                       {"state_feedback", ControllerKind::StateFeedback},
                                       {"inversion", ControllerKind::Inversion},
                                       {"inversion_feedforward", ControllerKind::InversionFeedforward},
-                                      {"tip_regulation", ControllerKind::TipRegulation}});
+                                      {"tip_regulation", ControllerKind::TipRegulation},
+                                      {"two_time_scale", ControllerKind::TwoTimeScale}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
@@ -936,10 +937,22 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     if (const Value* e = map.find("elbow")) spec.elbow_positive = choice<bool>(*e, {{"positive", true}, {"negative", false}});
     return spec;
   }
-  if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward) {
+  if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward ||
+      spec.kind == ControllerKind::TwoTimeScale) {
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
     if (ff) map.only({"type", "kp", "kd", "rate", "reference", "gains"}, "an inversion_feedforward controller");
+    else if (spec.kind == ControllerKind::TwoTimeScale)
+      map.only({"type", "kp", "kd", "setpoint", "rate", "reference", "fast_poles", "fast_damping"}, "a two_time_scale controller");
     else map.only({"type", "kp", "kd", "setpoint", "rate", "reference", "output"}, "an inversion controller");
+    if (const Value* fp = map.find("fast_poles")) {
+      std::size_t deflections = states / 2 - joints;
+      spec.fast_poles = poles(*fp, 2 * deflections);
+      if (map.find("fast_damping")) fail(*fp, "give either fast_poles or fast_damping, not both");
+    }
+    if (const Value* fd = map.find("fast_damping")) {
+      spec.fast_damping = positive(*fd);
+      if (!(spec.fast_damping < 1.0)) fail(*fd, "must be in (0, 1), got " + shown(fd->node.Scalar()));
+    }
     spec.kp = reals(map.require("kp", "K_P of (6.110) in 1/s^2, " + per_joint), joints, per_joint, true);
     spec.kd = reals(map.require("kd", "K_D of (6.110) in 1/s, " + per_joint), joints, per_joint, true);
     if (const Value* o = map.find("output")) {

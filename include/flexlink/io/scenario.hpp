@@ -52,7 +52,7 @@ struct TrajectorySpec {
   double snap = 0.0;          //!< wiener_feedforward: its fourth derivative C [rad/s⁴]
 };
 
-enum class ControllerKind { None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation };
+enum class ControllerKind { None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale };
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
 //! zero-order hold; state_feedback — u = u_d + F Δx (6.103), control/state_feedback.hpp.
@@ -90,6 +90,10 @@ struct ControllerSpec {
   // tip_regulation (control/tip_regulation.hpp): kp, kd of the joint PD
   std::vector<double> tip;                           //!< p_d [m]
   bool elbow_positive = true;
+
+  // two_time_scale (control/two_time_scale.hpp): kp, kd, setpoint or the quintic reference as for inversion
+  std::vector<std::complex<double>> fast_poles;      //!< 2 × deflection coordinates; empty: fast_damping
+  double fast_damping = 0.7;
 };
 
 struct OutputSpec {
