@@ -15,36 +15,8 @@
 #include "flexlink/modes/beam_modes.hpp"
 #include "flexlink/modes/fem_modes.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
-
-// Every heap allocation of the process, the library included (which is compiled without
-// EIGEN_RUNTIME_NO_MALLOC): glibc lets an executable interpose malloc, calloc and realloc; forwarding to
-// the __libc_* entry points keeps one heap, so glibc's free stays valid. Not under AddressSanitizer,
-// which owns malloc itself.
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-#define FLEXLINK_COUNT_MALLOC 1
-namespace {
-long g_heap_allocations = 0;
-}
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) noexcept {
-  ++g_heap_allocations;
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) noexcept {
-  ++g_heap_allocations;
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  ++g_heap_allocations;
-  return __libc_realloc(p, n);
-}
-}
-#else
-#define FLEXLINK_COUNT_MALLOC 0
-#endif
+#include "support/count_malloc.hpp"
+using flexlink::test::g_heap_allocations;
 
 using namespace flexlink;
 
