@@ -1127,9 +1127,12 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
 }
 
 SimulationOptions Parser::simulate(const Value& v, std::size_t joints, const std::vector<std::string>& channels) const {
-  const Map map(*this, v, {"duration", "integrator", "rtol", "atol", "output_rate", "max_step", "max_steps",
+  const Map map(*this, v, {"duration", "integrator", "method", "rtol", "atol", "output_rate", "max_step", "max_steps",
                            "torque_limit", "measurement_noise"});
   SimulationOptions spec;
+  if (const Value* m = map.find("method"))
+    spec.method = choice<SimulationMethod>(
+        *m, {{"auto", SimulationMethod::Auto}, {"cvode", SimulationMethod::Cvode}, {"exact", SimulationMethod::Exact}});
   if (const Value* x = map.find("torque_limit")) {
     spec.torque_limit = x->node.IsScalar() ? std::vector<double>{positive(*x)} : reals(*x, joints, "one per joint", true);
     for (double l : spec.torque_limit)

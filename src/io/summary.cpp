@@ -72,9 +72,14 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
   }
   if (r.stats.noisy_samples > 0) o << "; measurement noise on " << r.stats.noisy_samples << " controller samples";
   const CsvTable& t = r.table;
-  o << ". Integrated with " << to_string(s.simulate.integrator) << " (rtol " << s.simulate.rtol << ", atol "
-    << s.simulate.atol << "): " << r.stats.steps << " steps, " << r.stats.rhs_evaluations << " right-hand sides, "
-    << r.stats.restarts << " restarts. ";
+  if (r.stats.exact)
+    o << ". Advanced exactly (linear plant, held torque: the matrix exponential of each interval) over " << r.stats.steps
+      << " intervals. ";
+  else
+    o << ". Integrated with " << to_string(s.simulate.integrator) << " (rtol " << s.simulate.rtol << ", atol "
+      << s.simulate.atol << "): " << r.stats.steps << " steps, " << r.stats.rhs_evaluations << " right-hand sides, "
+      << r.stats.restarts << " restarts"
+      << (s.simulate.method == SimulationMethod::Auto ? " (not exactly: " + r.stats.exact_blocker + ")" : std::string()) << ". ";
   if (t.rows() > 0) {
     o << "Final theta1 = " << t.column("theta1").back() << " rad";
     // Peak tip deflection from the tip position relative to the rigid line of joint 1 (one link).

@@ -14,6 +14,8 @@
 #include <memory>
 #include <random>
 
+#include "flexlink/dynamics/discretize.hpp"
+#include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
 
@@ -202,6 +204,23 @@ void check(int flag, const char* call, const Integration& in, double t, void* cv
   throw SolverError(msg, t);
 }
 
+// Why the exact discretisation does not apply ("" when it does): it needs the one-link linear model without
+// gravity, Coulomb friction or stiction, no drive dynamics, held inputs and a sampled (or no) controller.
+std::string exact_discretisation_blocker(const Plant& plant, const SimulationSetup& s, const Controller* controller) {
+  if (!dynamic_cast<const OneLinkPlant*>(&plant)) return "the plant is not the one-link linear model";
+  const ArmSpec& arm = plant.arm();
+  if (arm.gravity.norm() != 0.0) return "gravity makes the model nonlinear in theta";
+  for (const JointSpec& j : arm.joints) {
+    if (j.friction.coulomb != 0.0 || j.friction.stiction != 0.0) return "Coulomb friction or stiction is nonlinear";
+    if (j.actuator.active()) return "the drive (delay, lag, dead zone, joint spring) is not discretised";
+  }
+  const InputSpec& in = s.input;
+  if (in.kind == InputKind::File && in.interpolation != Interpolation::Zoh) return "a linearly interpolated input is not held";
+  if (in.kind == InputKind::Function && !in.function_piecewise_constant) return "the input function is not piecewise constant";
+  if (controller && !(controller->rate() > 0.0)) return "a continuous controller acts inside the right-hand side";
+  return "";
+}
+
 std::vector<double> sized(const std::vector<double>& v, std::size_t n, const char* what) {
   if (v.empty()) return std::vector<double>(n, 0.0);
   if (v.size() == 1 && n > 1) return std::vector<double>(n, v[0]);
@@ -386,6 +405,29 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   for (double e : events)
     if (e > 0.0 && e <= T && (ev.empty() || e - ev.back() > 1e-12 * std::max(1.0, T))) ev.push_back(e);
 
+  // ---- the path: exact discretisation where the plant between events is linear time-invariant under a held
+  // torque, else CVODE ------------------------------------------------------------------------------------
+  const std::string why_not = exact_discretisation_blocker(plant, s, controller);
+  if (opt.method == SimulationMethod::Exact && !why_not.empty())
+    throw InputError("simulate.method: exact does not apply here: " + why_not);
+  const bool exact = opt.method != SimulationMethod::Cvode && why_not.empty();
+  Eigen::MatrixXd A_lin, B_lin;
+  if (exact) {
+    const Linearization lin = linearize(plant, Eigen::VectorXd::Zero(nq));  // exact: the plant is linear
+    A_lin = lin.A;
+    B_lin = lin.B;
+  }
+  // (Φ, Γ) per interval length (a handful: the sample period, the output period and their remainders)
+  std::vector<std::pair<double, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>>> flows;
+  Eigen::VectorXd x_next(in.nx);
+  auto flow_of = [&](double h) -> const std::pair<Eigen::MatrixXd, Eigen::MatrixXd>& {
+    for (const auto& f : flows)
+      if (std::abs(f.first - h) <= 1e-13 * std::max(1.0, h)) return f.second;
+    flows.emplace_back(h, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>{});
+    zoh_discretisation(A_lin, B_lin, h, flows.back().second.first, flows.back().second.second);
+    return flows.back().second;
+  };
+
   // ---- CVODE --------------------------------------------------------------------------------------
   SUNContext raw_ctx = nullptr;
   if (SUNContext_Create(nullptr, &raw_ctx) != 0) throw SolverError("SUNContext_Create failed", 0.0);
@@ -428,6 +470,14 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // Row at t: `u_left` is the torque in force just before t (for the acceleration sensor), `in.u`
   // after the sample at t has been applied.
   Eigen::VectorXd u_left(n);
+  auto exact_step = [&](double h, const Eigen::VectorXd& u) {
+    if (!(h > 0.0)) return;
+    const auto& f = flow_of(h);
+    x_next.noalias() = f.first * x;
+    x_next.noalias() += f.second * u;
+    x = x_next;
+    ++result.stats.steps;
+  };
   auto record = [&](double t) {
     const auto q = x.head(nq), qd = x.segment(nq, nq);
     const double* xp = x.data();
@@ -485,21 +535,30 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     result.stats.rhs_evaluations += v;
   };
 
+  // From t to `tout` inside one segment: CVODE (interpolating inside the segment, no restart), or the exact
+  // discretisation of the linear plant under the segment's held torque.
+  auto integrate_to = [&](double tout) {
+    if (exact) {
+      in.torque(t, x.data(), in.u);  // constant on the segment
+      exact_step(tout - t, in.u);
+      t = tout;
+      return;
+    }
+    sunrealtype tret = t;
+    check(CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL), "CVode", in, tret, mem.get());
+    t = tret;
+  };
   for (std::size_t e = 0; e < ev.size(); ++e) {
     const double t_seg_end = ev[e];
-    check(CVodeSetStopTime(mem.get(), t_seg_end), "CVodeSetStopTime", in, t);
-    // Outputs strictly inside the segment: CVODE interpolates, no restart.
+    if (!exact) check(CVodeSetStopTime(mem.get(), t_seg_end), "CVodeSetStopTime", in, t);
     while (next_out <= n_out && out_time(next_out) < t_seg_end - 1e-12 * std::max(1.0, T)) {
       const double tout = out_time(next_out);
-      sunrealtype tret = t;
-      check(CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL), "CVode", in, tret, mem.get());
-      t = tret;
+      integrate_to(tout);
       in.torque(t, x.data(), u_left);
       record(tout);
       ++next_out;
     }
-    sunrealtype tret = t;
-    check(CVode(mem.get(), t_seg_end, y.get(), &tret, CV_NORMAL), "CVode", in, tret, mem.get());
+    integrate_to(t_seg_end);
     t = t_seg_end;
     in.torque(t, x.data(), u_left);  // left limit: still the old segment
     // Apply the sample at t_seg_end: controller update and the next segment's input value.
@@ -511,14 +570,16 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
       record(out_time(next_out));
       ++next_out;
     }
-    if (e + 1 < ev.size()) {
+    if (e + 1 < ev.size() && !exact) {
       accumulate_stats();
       check(CVodeReInit(mem.get(), t, y.get()), "CVodeReInit", in, t);
       ++result.stats.restarts;
     }
   }
-  accumulate_stats();
+  if (!exact) accumulate_stats();
   result.stats.final_time = t;
+  result.stats.exact = exact;
+  result.stats.exact_blocker = why_not;
   if (controller) result.controller = controller->describe();
   return result;
 }

@@ -6,4 +6,4 @@ links:
      modes: {basis: unconstrained, count: 3}}
 payload: {mass: 0.117}
 input: {type: step, amplitude: 0.5}
-simulate: {duration: 1.0, output_rate: 10, max_steps: 5}
+simulate: {duration: 1.0, output_rate: 10, max_steps: 5, method: cvode}  # the linear plant would be advanced exactly

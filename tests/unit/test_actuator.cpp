@@ -27,6 +27,9 @@ Scenario base(double duration = 1.0) {
   s.simulate.rtol = 1e-10;
   s.simulate.atol = 1e-12;
   s.simulate.output_rate = 1000.0;
+  // CVODE for all: the comparisons below are between drives, at the same integrator error (without a drive the
+  // plant would take the exact discretisation, and its difference to CVODE's rtol 1e-10 is ~1e-7 of the peak)
+  s.simulate.method = SimulationMethod::Cvode;
   return s;
 }
 double peak(const std::vector<double>& v) {

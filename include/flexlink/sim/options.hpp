@@ -13,9 +13,14 @@ enum class Integrator {
   CvodeAdams,  ///< CVODE, Adams-Moulton with fixed-point iterations (non-stiff, cheap steps)
 };
 
+//! How simulate() advances the state: `Auto` takes the exact discretisation wherever it applies (simulate.hpp),
+//! `Cvode` always integrates, `Exact` insists (InputError saying why when it does not apply).
+enum class SimulationMethod { Auto, Cvode, Exact };
+
 struct SimulationOptions {
   double duration = 1.0;         //!< simulated time span from t = 0 [s]
   Integrator integrator = Integrator::CvodeBdf;
+  SimulationMethod method = SimulationMethod::Auto;
   double rtol = 1e-8;            //!< CVODE relative tolerance
   double atol = 1e-10;           //!< CVODE absolute tolerance (same for every state)
   double output_rate = 1000.0;   //!< rows per second in the output [Hz]

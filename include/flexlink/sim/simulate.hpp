@@ -4,7 +4,11 @@
 /// open-loop input, any Controller (flexlink/control/controller.hpp) — continuous, evaluated in the
 /// right-hand side, or sampled at its rate with zero-order hold — and sensors, sampled on a uniform output
 /// grid. The integrator is restarted (CVodeReInit) at every input discontinuity and controller sample, so no
-/// step straddles a jump of u.
+/// step straddles a jump of u. Where the plant between those events is linear time-invariant and the torque is
+/// held (the one-link model without gravity, Coulomb friction or drive dynamics; zoh or piecewise-constant inputs;
+/// a sampled or no controller) the state instead advances exactly, x ← Φ(h)x + Γ(h)u with (Φ, Γ) of
+/// zoh_discretisation() for each interval length h (SimulationOptions::method; SimulationStats::exact says which
+/// path ran).
 ///
 /// Sampling convention (DESIGN.md): the row at t_k holds the state at t_k, `tau` is the torque applied
 /// from t_k on, and sensors are read just before input sample k is applied (tip acceleration uses the
@@ -30,6 +34,8 @@ struct SimulationStats {
   long saturated_rows = 0;  //!< output rows where a commanded torque exceeded SimulationOptions::torque_limit
   double peak_demand = 0.0; //!< the largest commanded |τ_j| before the limit, over the rows [N m]
   long noisy_samples = 0;   //!< controller samples that saw measurement noise
+  bool exact = false;       //!< the exact discretisation ran (steps then counts its intervals), not CVODE
+  std::string exact_blocker;  //!< why it did not apply ("" when it did)
 };
 
 struct SimulationResult {
