@@ -39,6 +39,8 @@ void fast_subsystem(const Plant& plant, const Eigen::VectorXd& q, Eigen::MatrixX
 TwoTimeScale::TwoTimeScale(TwoTimeScaleGains gains) : gains_(std::move(gains)) {
   if (!std::isfinite(gains_.rate) || gains_.rate < 0.0)
     throw InputError(std::string(kTts) + "rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(gains_.rate));
+  if (gains_.fast_rate_from_deflection && !(gains_.rate > 0.0))
+    throw InputError(std::string(kTts) + "fast_rate: backward_difference needs a sampled controller (rate > 0)");
   if (!(gains_.fast_damping > 0.0 && gains_.fast_damping < 1.0))
     throw InputError(std::string(kTts) + "fast_damping must be in (0, 1), got " + std::to_string(gains_.fast_damping));
 }
@@ -106,7 +108,8 @@ void TwoTimeScale::reset(const Plant& plant) {
   mdd_llt_ = Eigen::LLT<Eigen::MatrixXd>(ne);
   th_d_ = thd_d_ = thdd_d_ = a_ = u_s_ = u_f_ = zero_u_ = Eigen::VectorXd::Zero(n);
   q0_ = qd0_ = qdd0_ = b_ = Eigen::VectorXd::Zero(nq);
-  z_s_ = w_ = Eigen::VectorXd::Zero(ne);
+  z_s_ = w_ = previous_delta_ = Eigen::VectorXd::Zero(ne);
+  first_sample_ = true;
   x_f_ = Eigen::VectorXd::Zero(2 * ne);
 }
 
@@ -151,7 +154,14 @@ void TwoTimeScale::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau)
   k_llt_.solveInPlace(z_s_);  // δ_s = K⁻¹ z_s
   // fast control on (δ − δ_s, δ̇) (6.133)-(6.134)
   x_f_.head(ne) = m.q.tail(ne) - z_s_;
-  x_f_.tail(ne) = m.qd.tail(ne);
+  if (gains_.fast_rate_from_deflection) {  // output feedback: δ̇ from two samples of δ
+    if (first_sample_) x_f_.tail(ne).setZero();
+    else x_f_.tail(ne) = (m.q.tail(ne) - previous_delta_) * gains_.rate;
+    previous_delta_ = m.q.tail(ne);
+  } else {
+    x_f_.tail(ne) = m.qd.tail(ne);
+  }
+  first_sample_ = false;
   u_f_.noalias() = F_f_ * x_f_;
   tau = u_s_ + u_f_;
 }
@@ -162,7 +172,8 @@ std::string TwoTimeScale::describe() const {
   o << "two-time-scale composite control (eps " << epsilon_ << " = 1/sqrt(K_m); slow inverse dynamics kp "
     << (gains_.kp.empty() ? 0.0 : gains_.kp[0]) << " 1/s^2, kd " << (gains_.kd.empty() ? 0.0 : gains_.kd[0]) << " 1/s";
   if (fast_poles_.size()) o << "; fast poles placed, slowest decay " << -fast_poles_.real().maxCoeff() << " 1/s";
-  o << (gains_.reference ? "; tracking a reference" : "") << ", full state";
+  o << (gains_.reference ? "; tracking a reference" : "")
+    << (gains_.fast_rate_from_deflection ? ", deflection rates by backward difference" : ", full state");
   if (gains_.rate > 0.0) o << ", sampled at " << gains_.rate << " Hz";
   o << ")";
   return o.str();

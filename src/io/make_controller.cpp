@@ -111,6 +111,7 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
       if (spec.quintic) g.reference = quintic_of(spec);
       g.fast_poles = complex_vector(spec.fast_poles);
       g.fast_damping = spec.fast_damping;
+      g.fast_rate_from_deflection = spec.fast_rate_from_deflection;
       g.rate = spec.rate;
       return std::make_unique<TwoTimeScale>(std::move(g));
     }

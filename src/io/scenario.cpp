@@ -913,7 +913,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                                   const std::vector<std::string>& channels) const {
   const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
                            "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
-                           "elbow", "fast_poles", "fast_damping"});
+                           "elbow", "fast_poles", "fast_damping", "fast_rate"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
                                                          "tip_regulation | two_time_scale"),
@@ -942,12 +942,17 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
     if (ff) map.only({"type", "kp", "kd", "rate", "reference", "gains"}, "an inversion_feedforward controller");
     else if (spec.kind == ControllerKind::TwoTimeScale)
-      map.only({"type", "kp", "kd", "setpoint", "rate", "reference", "fast_poles", "fast_damping"}, "a two_time_scale controller");
+      map.only({"type", "kp", "kd", "setpoint", "rate", "reference", "fast_poles", "fast_damping", "fast_rate"},
+               "a two_time_scale controller");
     else map.only({"type", "kp", "kd", "setpoint", "rate", "reference", "output"}, "an inversion controller");
     if (const Value* fp = map.find("fast_poles")) {
       std::size_t deflections = states / 2 - joints;
       spec.fast_poles = poles(*fp, 2 * deflections);
       if (map.find("fast_damping")) fail(*fp, "give either fast_poles or fast_damping, not both");
+    }
+    if (const Value* fr = map.find("fast_rate")) {
+      spec.fast_rate_from_deflection = choice<bool>(*fr, {{"measured", false}, {"backward_difference", true}});
+      if (spec.fast_rate_from_deflection && !(spec.rate > 0.0)) fail(*fr, "backward_difference needs a sampled controller (rate > 0)");
     }
     if (const Value* fd = map.find("fast_damping")) {
       spec.fast_damping = positive(*fd);

@@ -153,6 +153,25 @@ TEST(TwoTimeScale, FastPolesOverTheWorkspace) {
   EXPECT_LT((A + B * tts.fast_gain()).eigenvalues().real().maxCoeff(), 0.0);
 }
 
+TEST(TwoTimeScale, OutputFeedbackOnTheDeflectionsTracksAsTheFullStateLaw) {
+  // The output-feedback variant (fast_rate: backward_difference): δ̇ of the fast control from two samples of δ, at
+  // 5 kHz. Its joint error stays within 10 % of the full-state law's sampled at the same rate. (At 1 kHz the sampled
+  // law is unstable either way: the upper arm's boundary-layer mode is at 148 Hz, and the fast gains are designed in
+  // continuous time.)
+  Scenario s = two_time_scale_scenario();
+  s.simulate.output_rate = 200.0;
+  s.controller.rate = 5000.0;
+  s.simulate.duration = 2.0;  // the move lasts 1.5 s; its largest error is inside it
+  Scenario of = s;
+  of.controller.fast_rate_from_deflection = true;
+  const SimulationResult full = simulate(s), output = simulate(of);
+  const double e_full = joint_error(s, full), e_of = joint_error(of, output);
+  RecordProperty("joint_error_full_state_5kHz", std::to_string(e_full));
+  RecordProperty("joint_error_output_feedback_5kHz", std::to_string(e_of));
+  EXPECT_NEAR(e_of, e_full, 0.1 * e_full);
+  EXPECT_NE(output.controller.find("deflection rates by backward difference"), std::string::npos);
+}
+
 TEST(TwoTimeScale, BadInputNamesTheLaw) {
   Scenario s = two_time_scale_scenario();
   s.arm.links[1].modes.basis = BasisKind::PinnedFree;
@@ -168,6 +187,9 @@ TEST(TwoTimeScale, BadInputNamesTheLaw) {
     EXPECT_EQ(std::string(e.what()).rfind("controller 'two_time_scale': (6.124) assumes hub-frame bases", 0), 0u) << e.what();
   }
   g.fast_damping = 1.5;
+  EXPECT_THROW(TwoTimeScale{g}, InputError);
+  g.fast_damping = 0.7;
+  g.fast_rate_from_deflection = true;  // needs a rate
   EXPECT_THROW(TwoTimeScale{g}, InputError);
 }
 

@@ -30,6 +30,9 @@ struct TwoTimeScaleGains {
   Eigen::VectorXcd fast_poles;  //!< 2 × deflection coordinates; empty: each open-loop fast pair ±jω at ω(−ζ ± j√(1−ζ²))
   double fast_damping = 0.7;    //!< ζ of the default fast poles
   bool fast_control = true;     //!< false: the slow control alone (u_f = 0), to see what the fast part adds
+  //! Output feedback for the fast part: δ̇ is not measured but the backward difference (δ_k − δ_{k−1})·rate of the
+  //! deflections (e.g. from strain gauges) stands for it (0 at the first sample); needs rate > 0.
+  bool fast_rate_from_deflection = false;
   double rate = 0.0;            //!< [Hz]; 0 = continuous
 };
 
@@ -58,7 +61,9 @@ class TwoTimeScale final : public Controller {
   Eigen::MatrixXd K_, F_f_, A_f_, B_f_, H_, M_;
   Eigen::VectorXcd fast_poles_;
   Eigen::LLT<Eigen::MatrixXd> h_llt_, mdd_llt_, k_llt_;
-  Eigen::VectorXd kp_, kd_, setpoint_, th_d_, thd_d_, thdd_d_, q0_, qd0_, zero_u_, qdd0_, b_, a_, u_s_, z_s_, x_f_, u_f_, w_;
+  Eigen::VectorXd kp_, kd_, setpoint_, th_d_, thd_d_, thdd_d_, q0_, qd0_, zero_u_, qdd0_, b_, a_, u_s_, z_s_, x_f_, u_f_, w_,
+      previous_delta_;
+  bool first_sample_ = true;
 };
 
 //! The fast subsystem's closed-loop poles eig(A_f(θ) + B_f(θ) F_f) over a grid of joint angles (`points` per joint

@@ -94,6 +94,7 @@ struct ControllerSpec {
   // two_time_scale (control/two_time_scale.hpp): kp, kd, setpoint or the quintic reference as for inversion
   std::vector<std::complex<double>> fast_poles;      //!< 2 × deflection coordinates; empty: fast_damping
   double fast_damping = 0.7;
+  bool fast_rate_from_deflection = false;            //!< `fast_rate: backward_difference`
 };
 
 struct OutputSpec {
