@@ -1,7 +1,6 @@
 // 03 — your own controller: an LQR on linearize()'s (A, B), reading the model's state, sampled at 1 kHz and
 // plugged into simulate(). The De Luca-Panzer arm (1 % damping) starts bent in its first mode; the LQR stills
 // the vibration faster than the joint PD (kp 1, kd 0.5): here 0.42 s against 1.37 s.
-#include <Eigen/Eigenvalues>
 #include <cstdio>
 #include <flexlink/flexlink.hpp>
 
@@ -28,16 +27,9 @@ int main() {
   s.arm.links[0].modes.damping_ratio = {0.01, 0.01, 0.01};
   const auto plant = flexlink::make_plant(s.arm);
   const flexlink::Linearization lin = flexlink::linearize(*plant, Eigen::VectorXd::Zero(plant->dofs()));
-  const Eigen::Index n = lin.A.rows();  // K = BᵀP (R = 1), P from the Hamiltonian's stable eigenvectors
-  Eigen::VectorXd q(n);
+  Eigen::VectorXd q(lin.A.rows());
   q << 10.0, 1e6, 1e6, 1e6, 1e-2, 1e-2, 1e-2, 1e-2;  // weights on θ, δ_1..3, then the rates
-  Eigen::MatrixXd H(2 * n, 2 * n);
-  H << lin.A, -lin.B * lin.B.transpose(), -Eigen::MatrixXd(q.asDiagonal()), -lin.A.transpose();
-  Eigen::EigenSolver<Eigen::MatrixXd> es(H);
-  Eigen::MatrixXcd V(2 * n, n);
-  for (Eigen::Index i = 0, k = 0; i < 2 * n; ++i)
-    if (es.eigenvalues()(i).real() < 0.0) V.col(k++) = es.eigenvectors().col(i);
-  Lqr lqr(lin.B.transpose() * (V.bottomRows(n) * V.topRows(n).inverse()).real());
+  Lqr lqr(-flexlink::lqr(lin.A, lin.B, q.asDiagonal(), Eigen::MatrixXd::Identity(1, 1)));  // τ = −K x
   flexlink::JointPd pd({{1.0}, {0.5}, {0.0}, 1000.0});
 
   flexlink::SimulationSetup setup = flexlink::simulation_setup(s);

@@ -17,6 +17,7 @@
 #include "flexlink/modes/polynomial_modes.hpp"
 #include "flexlink/modes/quadrature.hpp"
 
+#include "flexlink/dynamics/discretize.hpp"
 #include "flexlink/dynamics/linear_link.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/multilink.hpp"
@@ -25,9 +26,17 @@
 #include "flexlink/dynamics/transfer.hpp"
 
 #include "flexlink/control/controller.hpp"
+#include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
+#include "flexlink/control/lqr.hpp"
+#include "flexlink/control/pole_placement.hpp"
+#include "flexlink/control/reference.hpp"
+#include "flexlink/control/state_feedback.hpp"
+#include "flexlink/control/tip_regulation.hpp"
+#include "flexlink/control/two_time_scale.hpp"
 
 #include "flexlink/sim/input_signal.hpp"
+#include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/setup.hpp"
 #include "flexlink/sim/simulate.hpp"
 

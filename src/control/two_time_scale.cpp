@@ -37,6 +37,8 @@ void fast_subsystem(const Plant& plant, const Eigen::VectorXd& q, Eigen::MatrixX
 }
 
 TwoTimeScale::TwoTimeScale(TwoTimeScaleGains gains) : gains_(std::move(gains)) {
+  // a default-constructed LLT leaves its status unset, and copying it (clone()) would read it
+  for (Eigen::LLT<Eigen::MatrixXd>* f : {&h_llt_, &mdd_llt_, &k_llt_}) f->compute(Eigen::MatrixXd::Identity(1, 1));
   if (!std::isfinite(gains_.rate) || gains_.rate < 0.0)
     throw InputError(std::string(kTts) + "rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(gains_.rate));
   if (gains_.fast_rate_from_deflection && !(gains_.rate > 0.0))
@@ -104,8 +106,8 @@ void TwoTimeScale::reset(const Plant& plant) {
   fast_poles_ = (A_f_ + B_f_ * F_f_).eigenvalues();
 
   H_ = M_ = Eigen::MatrixXd::Zero(nq, nq);
-  h_llt_ = Eigen::LLT<Eigen::MatrixXd>(nq);
-  mdd_llt_ = Eigen::LLT<Eigen::MatrixXd>(ne);
+  h_llt_.compute(Eigen::MatrixXd::Identity(nq, nq));  // sized (and initialised: a default LLT's info is not)
+  mdd_llt_.compute(Eigen::MatrixXd::Identity(ne, ne));
   th_d_ = thd_d_ = thdd_d_ = a_ = u_s_ = u_f_ = zero_u_ = Eigen::VectorXd::Zero(n);
   q0_ = qd0_ = qdd0_ = b_ = Eigen::VectorXd::Zero(nq);
   z_s_ = w_ = previous_delta_ = Eigen::VectorXd::Zero(ne);
