@@ -43,6 +43,8 @@ StateFeedback::StateFeedback(StateFeedbackDesign design) : design_(std::move(des
   if (!design_.outputs.empty()) {
     if (!(design_.rate > 0.0)) fail("an observer is sampled: give the controller a rate > 0");
     if (!design_.output_map) fail("an observer needs the outputs' map (output_map)");
+    if (!(design_.observer_warmup >= 0.0) || !std::isfinite(design_.observer_warmup))
+      fail("observer warmup must be >= 0 s, got " + std::to_string(design_.observer_warmup));
     if (!(design_.observer_speed > 0.0) || !std::isfinite(design_.observer_speed))
       fail("observer speed must be > 0, got " + std::to_string(design_.observer_speed));
   }
@@ -111,6 +113,7 @@ void StateFeedback::reset(const Plant& plant) {
   du_ = Eigen::VectorXd::Zero(n);
   L_.resize(0, 0);
   first_sample_ = true;
+  sample_ = 0;
   if (design_.outputs.empty()) return;
 
   // ---- the observer: C, D about q_d by central differences, then L on (Φ, CΦ) ----------------------------
@@ -184,9 +187,13 @@ void StateFeedback::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau
     xhat_.noalias() += L_ * dy_;
     dx_ = xhat_;
   }
-  du_.noalias() = F_ * dx_;
+  if (static_cast<double>(sample_) < design_.observer_warmup * design_.rate - 1e-9)
+    du_.setZero();  // warming up: the observer runs, the feedback waits
+  else
+    du_.noalias() = F_ * dx_;
   tau = u_d_ + du_;
   first_sample_ = false;
+  ++sample_;
 }
 
 std::string StateFeedback::describe() const {

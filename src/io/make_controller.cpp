@@ -63,6 +63,7 @@ std::unique_ptr<Controller> make_state_feedback(const ControllerSpec& spec, cons
   if (!d.outputs.empty()) d.output_map = sensor_output_map(sensors, d.outputs);
   d.observer_poles = complex_vector(spec.observer_poles);
   d.observer_speed = spec.observer_speed;
+  d.observer_warmup = spec.observer_warmup;
   return std::make_unique<StateFeedback>(std::move(d));
 }
 

@@ -1015,7 +1015,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
   if (const Value* p = map.find("pure_damping")) spec.pure_damping = boolean(*p);
   if (const Value* d = map.find("decentralised")) spec.decentralised = boolean(*d);
   if (const Value* o = map.find("observer")) {
-    const Map obs(*this, *o, {"outputs", "poles", "speed"});
+    const Map obs(*this, *o, {"outputs", "poles", "speed", "warmup"});
     if (!(spec.rate > 0.0)) fail(*o, "an observer is sampled: give the controller a rate > 0");
     const Value& outs = obs.require("outputs", "the sensor channels the observer reads");
     for (const Value& item : list(outs)) {
@@ -1027,6 +1027,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     }
     if (spec.observer_outputs.empty()) fail(outs, "expected at least one sensor channel");
     if (const Value* p = obs.find("poles")) spec.observer_poles = poles(*p, states);
+    if (const Value* w = obs.find("warmup")) spec.observer_warmup = nonnegative(*w);
     if (const Value* sp = obs.find("speed")) {
       if (obs.find("poles")) fail(*sp, "give the observer either poles or a speed, not both");
       spec.observer_speed = positive(*sp);

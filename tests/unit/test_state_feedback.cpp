@@ -281,6 +281,34 @@ TEST(StateFeedback, ObserverOnTheHubEncoderAndAStrainGaugeSettlesAsTheFullStateL
   EXPECT_LT(std::abs(p_b - designed), 0.1 * std::abs(designed)) << p_b << " against the design's " << designed;
 }
 
+TEST(StateFeedback, ObserverWarmUpOnAMovingArm) {
+  // Started on the arm still ringing after the move, the observer's first estimate has no rates: closing the loop at
+  // once asks for torque peaks ten times the full-state law's (20 N m against 1.9). With a 0.1 s warm-up (observer
+  // running, feedback off) the peak stays below the full-state law's (0.77 N m measured), and the vibration settles
+  // within the warm-up + 50 ms of its time (0.28 s against 0.16 s). Measured: 20 ms of warm-up is too short (35 N m),
+  // 50 ms still asks 8.3 N m — the strain gauge sees the higher modes weakly, so the estimate converges slower than the
+  // observer's poles alone suggest.
+  Scenario full = load_scenario(scenario_path("deluca_panzer_state_feedback.yaml"));
+  Scenario obs = load_scenario(scenario_path("deluca_panzer_observer.yaml"));
+  start_after_the_move(full);
+  start_after_the_move(obs);
+  for (Scenario* s : {&full, &obs}) s->simulate.duration = 3.0, s->simulate.output_rate = 1000.0;
+  Scenario warm = obs;
+  warm.controller.observer_warmup = 0.1;
+  const SimulationResult a = simulate(full), cold = simulate(obs), b = simulate(warm);
+  auto peak_torque = [](const SimulationResult& r) { return r.u().cwiseAbs().maxCoeff(); };
+  RecordProperty("peak_torque_full_state", std::to_string(peak_torque(a)));
+  RecordProperty("peak_torque_observer_cold", std::to_string(peak_torque(cold)));
+  RecordProperty("peak_torque_observer_warm", std::to_string(peak_torque(b)));
+  EXPECT_GT(peak_torque(cold), 5.0 * peak_torque(a));
+  EXPECT_LT(peak_torque(b), peak_torque(a));
+  const double band = 0.02 * peak_deflection(a.table);
+  const double t_a = settling_time(a.table, band), t_b = settling_time(b.table, band);
+  RecordProperty("settling_full_state_s", std::to_string(t_a));
+  RecordProperty("settling_observer_warm_s", std::to_string(t_b));
+  EXPECT_LT(t_b, t_a + 0.1 + 0.05) << "full state " << t_a << " s, observer with warm-up " << t_b << " s";
+}
+
 TEST(StateFeedback, ObserverOnATipAccelerometer) {
   // The observer of deluca_panzer_observer.yaml fed by the hub encoder and a tip accelerometer instead of the
   // strain gauge: the accelerometer reads the torque in force (D ≠ 0 in the output equation), which the observer

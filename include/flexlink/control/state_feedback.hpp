@@ -15,7 +15,8 @@
 /// C, D the outputs' linearisation (central differences of `output_map` about q_d, step 1e-6), L placed so that
 /// eig(Φ − L C Φ) = e^{p T} for the observer poles p (by default each closed-loop pole's frequency with the decay
 /// rate observer_speed × the closed loop's fastest). The first
-/// estimate is the least-squares state of the first reading (x̄_0 = C⁺Δy_0, rates zero). The observer assumes the
+/// estimate is the least-squares state of the first reading (x̄_0 = C⁺Δy_0, rates zero; on a moving arm a warm-up,
+/// observer_warmup, keeps the feedback off while the estimate converges). The observer assumes the
 /// torque it commands (plus u_d) is what reaches the joints.
 
 #include <Eigen/Core>
@@ -49,6 +50,9 @@ struct StateFeedbackDesign {
   //! Without observer_poles: each observer pole has a closed-loop pole's imaginary part and the real part
   //! −speed × (the closed loop's fastest decay rate).
   double observer_speed = 3.0;
+  //! [s]: for this long after t = 0 the observer runs but the feedback is off (u = u_d), so a law started on a moving
+  //! arm does not act on its first, rate-less estimate (0: close the loop at once)
+  double observer_warmup = 0.0;
 };
 
 class StateFeedback final : public Controller {
@@ -78,6 +82,7 @@ class StateFeedback final : public Controller {
   Eigen::VectorXcd poles_;
   Eigen::VectorXd q_d_, u_d_, y_d_, dx_, xbar_, xhat_, du_, dy_;
   bool first_sample_ = true;
+  long sample_ = 0;
 };
 
 }  // namespace flexlink

@@ -78,6 +78,7 @@ struct ControllerSpec {
   std::vector<std::string> observer_outputs;       //!< sensor channels; empty: full state
   std::vector<std::complex<double>> observer_poles;
   double observer_speed = 3.0;
+  double observer_warmup = 0.0;                    //!< [s]
 
   // inversion, inversion_feedforward (control/inversion.hpp): kp [1/s²], kd [1/s] of (6.110)
   InversionOutput output = InversionOutput::Joints;  //!< inversion only
