@@ -4,30 +4,13 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
+#include "control/detail/gains.hpp"
 
 namespace flexlink {
-namespace {
-
-// One value per joint: n given, one for all, or none (zeros) where `optional`.
-Eigen::VectorXd gains_per_joint(const std::vector<double>& v, int n, const std::string& who, const char* what, bool optional) {
-  if (v.empty() && optional) return Eigen::VectorXd::Zero(n);
-  if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
-  if (static_cast<int>(v.size()) != n)
-    throw InputError(who + what + " has " + std::to_string(v.size()) + " values for " + std::to_string(n) +
-                     (n == 1 ? " joint" : " joints"));
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
-}
-
-void check_rate(double rate, const std::string& who) {
-  if (!std::isfinite(rate) || rate < 0.0)
-    throw InputError(who + "rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(rate));
-}
-
-}  // namespace
 
 // ---- Inversion (6.104)-(6.110) ---------------------------------------------------------------------------------
 
-Inversion::Inversion(InversionGains gains) : gains_(std::move(gains)) { check_rate(gains_.rate, "controller 'inversion': "); }
+Inversion::Inversion(InversionGains gains) : gains_(std::move(gains)) { detail::check_rate(gains_.rate, "controller 'inversion': "); }
 
 ControllerReads Inversion::reads() const {
   ControllerReads r;
@@ -41,9 +24,9 @@ void Inversion::reset(const Plant& plant) {
   const int n = model_->joints(), nq = model_->dofs();
   if (model_->joints() != plant.joints() || model_->dofs() != plant.dofs())
     throw InputError(who + "its model has " + std::to_string(nq) + " coordinates, the arm " + std::to_string(plant.dofs()));
-  kp_ = gains_per_joint(gains_.kp, n, who, "kp", false);
-  kd_ = gains_per_joint(gains_.kd, n, who, "kd", false);
-  setpoint_ = gains_per_joint(gains_.setpoint, n, who, "setpoint", true);
+  kp_ = detail::per_joint(gains_.kp, n, who, "kp", false);
+  kd_ = detail::per_joint(gains_.kd, n, who, "kd", false);
+  setpoint_ = detail::per_joint(gains_.setpoint, n, who, "setpoint", true);
   C_ = Eigen::MatrixXd::Zero(n, nq);
   if (gains_.output == InversionOutput::Tip) {
     if (n != 1) throw InputError(who + "the tip output is defined for one link (the tip angle θ + w(ℓ)/ℓ)");
@@ -125,8 +108,8 @@ void InversionFeedforward::reset(const Plant& plant) {
   const int n = plant.joints();
   if (gains_.nominal->u.cols() != n)
     throw InputError(who + "the nominal has " + std::to_string(gains_.nominal->u.cols()) + " joints, the arm " + std::to_string(n));
-  kp_ = gains_per_joint(gains_.kp, n, who, "kp", false);
-  kd_ = gains_per_joint(gains_.kd, n, who, "kd", false);
+  kp_ = detail::per_joint(gains_.kp, n, who, "kp", false);
+  kd_ = detail::per_joint(gains_.kd, n, who, "kd", false);
   e_ = Eigen::VectorXd::Zero(n);
 }
 

@@ -8,27 +8,17 @@
 
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
+#include "control/detail/gains.hpp"
 
 namespace flexlink {
 namespace {
 
 const char* kWho = "controller 'joint_pd': ";
 
-// One value per joint: n given, one for all, or none (zeros) where `optional`.
-Eigen::VectorXd joint_values(const std::vector<double>& v, int n, const char* what, bool optional) {
-  if (v.empty() && optional) return Eigen::VectorXd::Zero(n);
-  if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
-  if (static_cast<int>(v.size()) != n)
-    throw InputError(std::string(kWho) + what + " has " + std::to_string(v.size()) + " values for " + std::to_string(n) +
-                     (n == 1 ? " joint" : " joints"));
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
-}
-
 }  // namespace
 
 JointPd::JointPd(JointPdGains gains) : gains_(std::move(gains)) {
-  if (!std::isfinite(gains_.rate) || gains_.rate < 0.0)
-    throw InputError(std::string(kWho) + "rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(gains_.rate));
+  detail::check_rate(gains_.rate, kWho);
   if (gains_.backward_difference && !(gains_.rate > 0.0))
     throw InputError(std::string(kWho) + "backward_difference needs a sampled controller (rate > 0)");
   if (gains_.gravity_compensation && gains_.reference)
@@ -44,9 +34,9 @@ ControllerReads JointPd::reads() const {
 
 void JointPd::reset(const Plant& plant) {
   const int n = plant.joints();
-  kp_ = joint_values(gains_.kp, n, "kp", false);
-  kd_ = joint_values(gains_.kd, n, "kd", false);
-  setpoint_ = joint_values(gains_.setpoint, n, "setpoint", true);
+  kp_ = detail::per_joint(gains_.kp, n, kWho, "kp", false);
+  kd_ = detail::per_joint(gains_.kd, n, kWho, "kd", false);
+  setpoint_ = detail::per_joint(gains_.setpoint, n, kWho, "setpoint", true);
   u_gravity_ = Eigen::VectorXd::Zero(n);
   if (gains_.gravity_compensation)
     u_gravity_ = equilibrium_gravity_torque(plant, std::vector<double>(setpoint_.data(), setpoint_.data() + n));
@@ -82,7 +72,7 @@ std::string JointPd::describe() const {
 PdStability pd_stability(const Plant& plant, const std::vector<double>& kp) {
   const int n = plant.joints(), nq = plant.dofs();
   PdStability r;
-  const Eigen::VectorXd k = joint_values(kp, n, "kp", false);
+  const Eigen::VectorXd k = detail::per_joint(kp, n, kWho, "kp", false);
   r.kp_min = k.minCoeff();
   const Eigen::MatrixXd Kdd = plant.stiffness_matrix().bottomRightCorner(nq - n, nq - n);
   r.k_min = nq > n ? Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (Kdd + Kdd.transpose()), Eigen::EigenvaluesOnly)

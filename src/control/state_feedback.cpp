@@ -10,6 +10,7 @@
 #include "flexlink/dynamics/discretize.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
+#include "control/detail/gains.hpp"
 
 namespace flexlink {
 namespace {
@@ -17,14 +18,6 @@ namespace {
 const char* kSf = "controller 'state_feedback': ";
 
 [[noreturn]] void fail(const std::string& what) { throw InputError(kSf + what); }
-
-Eigen::VectorXd joint_vector(const std::vector<double>& v, int n, const char* what) {
-  if (v.empty()) return Eigen::VectorXd::Zero(n);
-  if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
-  if (static_cast<int>(v.size()) != n)
-    fail(std::string(what) + " has " + std::to_string(v.size()) + " values for " + std::to_string(n) + " joints");
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
-}
 
 // The link (0-based) each coordinate belongs to: θ_j to joint j, δ of link i to i.
 std::vector<int> owner_of_coordinates(const Plant& plant) {
@@ -38,8 +31,7 @@ std::vector<int> owner_of_coordinates(const Plant& plant) {
 }  // namespace
 
 StateFeedback::StateFeedback(StateFeedbackDesign design) : design_(std::move(design)) {
-  if (!std::isfinite(design_.rate) || design_.rate < 0.0)
-    fail("rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(design_.rate));
+  detail::check_rate(design_.rate, kSf);
   if (!design_.outputs.empty()) {
     if (!(design_.rate > 0.0)) fail("an observer is sampled: give the controller a rate > 0");
     if (!design_.output_map) fail("an observer needs the outputs' map (output_map)");
@@ -59,7 +51,7 @@ ControllerReads StateFeedback::reads() const {
 
 void StateFeedback::reset(const Plant& plant) {
   const int n = plant.joints(), nq = plant.dofs(), nx = 2 * nq;
-  const Eigen::VectorXd theta_d = joint_vector(design_.setpoint, n, "setpoint");
+  const Eigen::VectorXd theta_d = detail::per_joint(design_.setpoint, n, kSf, "setpoint", true);
   u_d_ = equilibrium_gravity_torque(plant, std::vector<double>(theta_d.data(), theta_d.data() + n), &q_d_);
   const Linearization lin = linearize(plant, q_d_);
 

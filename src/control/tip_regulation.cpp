@@ -6,6 +6,7 @@
 
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
+#include "control/detail/gains.hpp"
 
 namespace flexlink {
 namespace {
@@ -13,8 +14,7 @@ const char* kTip = "controller 'tip_regulation': ";
 }
 
 TipRegulation::TipRegulation(TipRegulationGains gains) : gains_(std::move(gains)) {
-  if (!std::isfinite(gains_.rate) || gains_.rate < 0.0)
-    throw InputError(std::string(kTip) + "rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(gains_.rate));
+  detail::check_rate(gains_.rate, kTip);
   if (!gains_.tip.allFinite()) throw InputError(std::string(kTip) + "the tip position must be finite");
 }
 

@@ -7,19 +7,12 @@
 
 #include "flexlink/control/pole_placement.hpp"
 #include "flexlink/error.hpp"
+#include "control/detail/gains.hpp"
 
 namespace flexlink {
 namespace {
 
 const char* kTts = "controller 'two_time_scale': ";
-
-Eigen::VectorXd tts_per_joint(const std::vector<double>& v, int n, const char* what, bool optional) {
-  if (v.empty() && optional) return Eigen::VectorXd::Zero(n);
-  if (v.size() == 1) return Eigen::VectorXd::Constant(n, v[0]);
-  if (static_cast<int>(v.size()) != n)
-    throw InputError(std::string(kTts) + what + " has " + std::to_string(v.size()) + " values for " + std::to_string(n) + " joints");
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
-}
 
 }  // namespace
 
@@ -39,8 +32,7 @@ void fast_subsystem(const Plant& plant, const Eigen::VectorXd& q, Eigen::MatrixX
 TwoTimeScale::TwoTimeScale(TwoTimeScaleGains gains) : gains_(std::move(gains)) {
   // a default-constructed LLT leaves its status unset, and copying it (clone()) would read it
   for (Eigen::LLT<Eigen::MatrixXd>* f : {&h_llt_, &mdd_llt_, &k_llt_}) f->compute(Eigen::MatrixXd::Identity(1, 1));
-  if (!std::isfinite(gains_.rate) || gains_.rate < 0.0)
-    throw InputError(std::string(kTts) + "rate must be > 0 Hz (or 0 for a continuous law), got " + std::to_string(gains_.rate));
+  detail::check_rate(gains_.rate, kTts);
   if (gains_.fast_rate_from_deflection && !(gains_.rate > 0.0))
     throw InputError(std::string(kTts) + "fast_rate: backward_difference needs a sampled controller (rate > 0)");
   if (!(gains_.fast_damping > 0.0 && gains_.fast_damping < 1.0))
@@ -61,9 +53,9 @@ void TwoTimeScale::reset(const Plant& plant) {
     if (l.modes.basis == BasisKind::PinnedPinned || l.modes.basis == BasisKind::PinnedFree)
       throw InputError(std::string(kTts) + "(6.124) assumes hub-frame bases (the torque does not enter the flexible "
                                             "equations); a pinned basis does");
-  kp_ = tts_per_joint(gains_.kp, n, "kp", false);
-  kd_ = tts_per_joint(gains_.kd, n, "kd", false);
-  setpoint_ = tts_per_joint(gains_.setpoint, n, "setpoint", true);
+  kp_ = detail::per_joint(gains_.kp, n, kTts, "kp", false);
+  kd_ = detail::per_joint(gains_.kd, n, kTts, "kd", false);
+  setpoint_ = detail::per_joint(gains_.setpoint, n, kTts, "setpoint", true);
   K_ = plant.stiffness_matrix().bottomRightCorner(ne, ne);
   const double k_m = K_.diagonal().minCoeff();  // the smallest stiffness coefficient: K = K_m K̄ (6.126)
   if (!(k_m > 0.0)) throw InputError(std::string(kTts) + "the stiffness K must be positive definite");
