@@ -26,9 +26,11 @@
 #include "flexlink/dynamics/transfer.hpp"
 
 #include "flexlink/control/controller.hpp"
+#include "flexlink/control/exosystem.hpp"
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/lqr.hpp"
+#include "flexlink/control/nonlinear_regulator.hpp"
 #include "flexlink/control/pole_placement.hpp"
 #include "flexlink/control/reference.hpp"
 #include "flexlink/control/state_feedback.hpp"

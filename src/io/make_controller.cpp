@@ -1,15 +1,18 @@
 #include "flexlink/io/make_controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
+#include "flexlink/control/nonlinear_regulator.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/control/tip_regulation.hpp"
 #include "flexlink/control/two_time_scale.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/sensors.hpp"
+#include "flexlink/traj/frequency_inversion.hpp"
 
 namespace flexlink {
 namespace {
@@ -94,6 +97,46 @@ std::unique_ptr<Controller> make_inversion_feedforward(const ControllerSpec& spe
   return std::make_unique<InversionFeedforward>(std::move(g));
 }
 
+// The exosystem of the section: its Fourier terms, or the periodic go-and-return of a smoothstep move (the move at
+// `start`, the way back half a period later), fitted by fourier_fit().
+Exosystem exosystem_of(const ControllerSpec& spec, int joints) {
+  if (spec.go_and_return) {
+    std::vector<OutputTrajectory> moves;
+    for (double d : spec.move_displacement) moves.push_back(smooth_rest_to_rest(d, spec.move_duration, spec.move_order));
+    const double P = spec.exo_period, t0 = spec.move_start;
+    const auto y = [&](double t, Eigen::Ref<Eigen::VectorXd> v) {
+      for (int j = 0; j < joints; ++j) {
+        const OutputTrajectory& m = moves[static_cast<std::size_t>(j)];
+        const double tau = (t - t0) - P * std::floor((t - t0) / P);  // time since the last go move
+        v(j) = (m.value(tau) - m.value(0.0)) - (m.value(tau - 0.5 * P) - m.value(0.0));
+      }
+    };
+    return fourier_fit(y, joints, P, spec.harmonics);
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(spec.exo_cos.size());
+  Eigen::MatrixXd a(n, joints), b(n, joints);
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (int j = 0; j < joints; ++j) {
+      a(k, j) = spec.exo_cos[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)];
+      b(k, j) = spec.exo_sin[static_cast<std::size_t>(k)][static_cast<std::size_t>(j)];
+    }
+  return Exosystem(spec.exo_period, Eigen::Map<const Eigen::VectorXd>(spec.exo_offset.data(), joints), a, b);
+}
+
+std::unique_ptr<Controller> make_regulator(const ControllerSpec& spec, const Plant* plant) {
+  if (!plant) throw InputError("controller 'nonlinear_regulator': π of (6.147) is solved on the arm's model (make_controller's plant)");
+  NonlinearRegulatorGains g;
+  g.reference = std::make_shared<const RegulatorReference>(*plant, exosystem_of(spec, plant->joints()), spec.regulator_output,
+                                                           spec.degree);
+  g.feedback = spec.regulator_feedback;
+  g.kp = spec.kp;
+  g.kd = spec.kd;
+  g.q_weight = Eigen::Map<const Eigen::VectorXd>(spec.q_weight.data(), static_cast<Eigen::Index>(spec.q_weight.size()));
+  g.r_weight = Eigen::Map<const Eigen::VectorXd>(spec.r_weight.data(), static_cast<Eigen::Index>(spec.r_weight.size()));
+  g.rate = spec.rate;
+  return std::make_unique<NonlinearRegulator>(std::move(g));
+}
+
 }  // namespace
 
 std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors,
@@ -116,6 +159,7 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
       g.rate = spec.rate;
       return std::make_unique<TwoTimeScale>(std::move(g));
     }
+    case ControllerKind::NonlinearRegulator: return make_regulator(spec, plant);
     case ControllerKind::TipRegulation: {
       TipRegulationGains g;
       g.tip = Eigen::Vector2d(spec.tip.at(0), spec.tip.at(1));

@@ -261,6 +261,7 @@ class Parser {
   Eigen::Vector2d gravity(const Value& v) const;
   InitialSpec initial(const Value* v, std::size_t joints, std::size_t modes) const;
   InputSpec input(const Value& v, std::size_t joints) const;
+  ControllerSpec regulator(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states) const;
   ControllerSpec controller(const Value& v, std::size_t joints, std::size_t states,
                             const std::vector<std::string>& channels) const;
   //! A list of poles: numbers (real) or [re, im] (the pair re ± j im); `count` in all.
@@ -913,16 +914,17 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                                   const std::vector<std::string>& channels) const {
   const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
                            "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
-                           "elbow", "fast_poles", "fast_damping", "fast_rate"});
+                           "elbow", "fast_poles", "fast_damping", "fast_rate", "degree", "feedback"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
-                                                         "tip_regulation | two_time_scale"),
+                                                         "tip_regulation | two_time_scale | nonlinear_regulator"),
                                      {{"joint_pd", ControllerKind::JointPd},
                                       {"state_feedback", ControllerKind::StateFeedback},
                                       {"inversion", ControllerKind::Inversion},
                                       {"inversion_feedforward", ControllerKind::InversionFeedforward},
                                       {"tip_regulation", ControllerKind::TipRegulation},
-                                      {"two_time_scale", ControllerKind::TwoTimeScale}});
+                                      {"two_time_scale", ControllerKind::TwoTimeScale},
+                                      {"nonlinear_regulator", ControllerKind::NonlinearRegulator}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
@@ -937,6 +939,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     if (const Value* e = map.find("elbow")) spec.elbow_positive = choice<bool>(*e, {{"positive", true}, {"negative", false}});
     return spec;
   }
+  if (spec.kind == ControllerKind::NonlinearRegulator) return regulator(map, spec, joints, states);
   if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward ||
       spec.kind == ControllerKind::TwoTimeScale) {
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
@@ -1031,6 +1034,75 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     if (const Value* sp = obs.find("speed")) {
       if (obs.find("poles")) fail(*sp, "give the observer either poles or a speed, not both");
       spec.observer_speed = positive(*sp);
+    }
+  }
+  return spec;
+}
+
+// nonlinear_regulator (control/nonlinear_regulator.hpp): output, degree, the exosystem, F.
+ControllerSpec Parser::regulator(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states) const {
+  const std::string per_joint = "one per joint";
+  map.only({"type", "output", "degree", "reference", "feedback", "kp", "kd", "q", "r", "rate"}, "a nonlinear_regulator controller");
+  if (const Value* o = map.find("output"))
+    spec.regulator_output = choice<RegulatorOutput>(*o, {{"tip", RegulatorOutput::Tip}, {"joints", RegulatorOutput::Joints}});
+  if (const Value* d = map.find("degree")) {
+    const long p = integer(*d);
+    if (p < 1 || p > 8) fail(*d, "the degree of π must be in [1, 8], got " + std::to_string(p));
+    spec.degree = static_cast<int>(p);
+  }
+  const Value& ref = map.require("reference", "the exosystem (6.144): {type: fourier, period, offset, cos, sin} or "
+                                              "{type: go_and_return, displacement, duration, period, harmonics}");
+  const Map r(*this, ref, {"type", "period", "offset", "cos", "sin", "displacement", "duration", "start", "order", "harmonics"});
+  spec.go_and_return = choice<bool>(r.require("type", "fourier | go_and_return"), {{"fourier", false}, {"go_and_return", true}});
+  spec.exo_period = positive(r.require("period", "the period P of y_d in s"));
+  if (spec.go_and_return) {
+    r.only({"type", "period", "displacement", "duration", "start", "order", "harmonics"}, "a go_and_return reference");
+    spec.move_displacement = reals(r.require("displacement", "the move's Δy in rad, " + per_joint), joints, per_joint, false);
+    const Value& dur = r.require("duration", "each move's duration in s (the way back starts half a period later)");
+    spec.move_duration = positive(dur);
+    if (!(spec.move_duration < 0.5 * spec.exo_period)) fail(dur, "each move must end before the way back: duration < period/2");
+    if (const Value* st = r.find("start")) spec.move_start = nonnegative(*st);
+    if (const Value* o = r.find("order")) {
+      const long m = integer(*o);
+      if (m < 2 || m > 20) fail(*o, "the smoothstep order must be in [2, 20] (ÿ_d continuous), got " + std::to_string(m));
+      spec.move_order = static_cast<int>(m);
+    }
+    const Value& h = r.require("harmonics", "the Fourier terms kept (the exosystem's size: 2·harmonics + 1 per output)");
+    const long n = integer(h);
+    if (n < 1 || n > 2000) fail(h, "harmonics must be in [1, 2000], got " + std::to_string(n));
+    spec.harmonics = static_cast<int>(n);
+  } else {
+    r.only({"type", "period", "offset", "cos", "sin"}, "a fourier reference");
+    spec.exo_offset.assign(joints, 0.0);
+    if (const Value* o = r.find("offset")) spec.exo_offset = reals(*o, joints, per_joint, false);
+    const Value* c = r.find("cos");
+    const Value* sn = r.find("sin");
+    if (!c && !sn) fail(ref, "needs cos or sin terms: one list per harmonic k = 1, 2, …, " + per_joint);
+    for (const auto& [v, out] : {std::make_pair(c, &spec.exo_cos), std::make_pair(sn, &spec.exo_sin)})
+      if (v)
+        for (const Value& item : list(*v)) out->push_back(reals(item, joints, per_joint, false));
+    const std::size_t n = std::max(spec.exo_cos.size(), spec.exo_sin.size());
+    if (n == 0) fail(c ? *c : *sn, "expected at least one harmonic");
+    spec.exo_cos.resize(n, std::vector<double>(joints, 0.0));
+    spec.exo_sin.resize(n, std::vector<double>(joints, 0.0));
+  }
+  if (const Value* f = map.find("feedback"))
+    spec.regulator_feedback = choice<RegulatorFeedback>(*f, {{"joint_pd", RegulatorFeedback::JointPd}, {"lqr", RegulatorFeedback::Lqr}});
+  if (spec.regulator_feedback == RegulatorFeedback::JointPd) {
+    for (const char* k : {"q", "r"})
+      if (const Value* x = map.find(k)) fail(*x, "LQR weights belong to feedback: lqr (this regulator's F is the joint PD)");
+    spec.kp = reals(map.require("kp", "the PD-only F of (6.149) in N m/rad, " + per_joint), joints, per_joint, true);
+    spec.kd = reals(map.require("kd", "the PD-only F of (6.149) in N m s/rad, " + per_joint), joints, per_joint, true);
+  } else {
+    for (const char* k : {"kp", "kd"})
+      if (const Value* x = map.find(k)) fail(*x, "PD gains belong to feedback: joint_pd (this regulator's F is an LQR)");
+    const std::string per_state = "one per state: the coordinates, then their rates (" + std::to_string(states) + ")";
+    spec.q_weight = reals(map.require("q", "the LQR state weights, " + per_state), states, per_state, true);
+    spec.r_weight.assign(joints, 1.0);
+    if (const Value* rw = map.find("r")) {
+      spec.r_weight = reals(*rw, joints, per_joint, true);
+      for (double w : spec.r_weight)
+        if (!(w > 0.0)) fail(*rw, "the input weights must be > 0");
     }
   }
   return spec;

@@ -10,9 +10,9 @@
 
 namespace flexlink {
 
-//! The controller the section describes (JointPd, StateFeedback, Inversion, InversionFeedforward), or nullptr for
-//! none. `sensors` are the scenario's: a state-feedback observer reads its outputs through them. `plant` is the
-//! model an inversion_feedforward's nominal is computed on (required for that law: InputError without it).
+//! The controller the section describes (any ControllerKind), or nullptr for none. `sensors` are the scenario's: a
+//! state-feedback observer reads its outputs through them. `plant` is the model an inversion_feedforward's nominal
+//! and a nonlinear_regulator's π are computed on (required for those laws: InputError without it).
 std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const std::vector<SensorSpec>& sensors = {},
                                             const Plant* plant = nullptr);
 

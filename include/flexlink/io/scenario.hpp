@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "flexlink/control/inversion.hpp"
+#include "flexlink/control/nonlinear_regulator.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/model/arm.hpp"
 #include "flexlink/sim/options.hpp"
@@ -52,7 +53,9 @@ struct TrajectorySpec {
   double snap = 0.0;          //!< wiener_feedforward: its fourth derivative C [rad/s⁴]
 };
 
-enum class ControllerKind { None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale };
+enum class ControllerKind {
+  None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale, NonlinearRegulator
+};
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
 //! zero-order hold; state_feedback — u = u_d + F Δx (6.103), control/state_feedback.hpp.
@@ -96,6 +99,18 @@ struct ControllerSpec {
   std::vector<std::complex<double>> fast_poles;      //!< 2 × deflection coordinates; empty: fast_damping
   double fast_damping = 0.7;
   bool fast_rate_from_deflection = false;            //!< `fast_rate: backward_difference`
+
+  // nonlinear_regulator (control/nonlinear_regulator.hpp): the exosystem, π's degree, F (kp, kd or q, r)
+  RegulatorOutput regulator_output = RegulatorOutput::Tip;
+  RegulatorFeedback regulator_feedback = RegulatorFeedback::JointPd;
+  int degree = 1;
+  double exo_period = 0.0;                           //!< [s]
+  bool go_and_return = false;                        //!< `reference: {type: go_and_return}`, else fourier
+  std::vector<double> exo_offset;                    //!< fourier: y₀ [rad], one per joint
+  std::vector<std::vector<double>> exo_cos, exo_sin; //!< fourier: a_k, b_k per harmonic, one per joint
+  std::vector<double> move_displacement;             //!< go_and_return: Δy [rad], one per joint
+  double move_duration = 0.0, move_start = 0.0;      //!< go_and_return [s]
+  int move_order = 6, harmonics = 0;                 //!< smoothstep order; Fourier terms kept
 };
 
 struct OutputSpec {
