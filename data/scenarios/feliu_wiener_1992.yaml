@@ -1,6 +1,6 @@
 # Feliu, Rattan & Brown (1992), seed 002 sect. 6: a massless music-wire beam (d = 0.047 in,
 # E = 30e6 psi, so EI = 0.0206223 N m^2) carrying two masses of 0.121 lb at 6 in and 12 in, on a
-# geared DC motor (J = 0.005529 lb in s^2, V = 0.01216 lb in s/rad, Coulomb CF = 0.132 A * 2.184 lb in/A).
+# direct-drive DC motor (Inland; J = 0.005529 lb in s^2, V = 0.01216 lb in s/rad, Coulomb CF = 0.132 A * 2.184 lb in/A).
 # Converted to SI: 1 in = 0.0254 m, 1 lb = 0.45359237 kg, 1 lb in = 0.112984829 N m.
 # Poles 6.014 and 40.0116 rad/s; tip zero +-35.683 rad/s (non-minimum phase), mid-mass zero +-j sqrt(106.1).
 # Seed 002 sect. 4.1/6.4: the tip follows Feliu's quasi-parabolic profile (0.2 rad, A = 7.875 rad/s^2,

@@ -30,6 +30,7 @@
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/lqr.hpp"
+#include "flexlink/control/nested_loop.hpp"
 #include "flexlink/control/nonlinear_regulator.hpp"
 #include "flexlink/control/pole_placement.hpp"
 #include "flexlink/control/reference.hpp"

@@ -227,6 +227,7 @@ std::string channel_unit(const Scenario& s, const std::string& channel) {
       case SensorKind::Strain: return "-";
       case SensorKind::TipAcceleration: return "m/s²";
       case SensorKind::TipPosition: return "m";
+      case SensorKind::PointAngle: return "rad";
     }
   }
   return "";

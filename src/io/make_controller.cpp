@@ -5,6 +5,7 @@
 
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
+#include "flexlink/control/nested_loop.hpp"
 #include "flexlink/control/nonlinear_regulator.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/control/tip_regulation.hpp"
@@ -13,6 +14,7 @@
 #include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/sensors.hpp"
 #include "flexlink/traj/frequency_inversion.hpp"
+#include "flexlink/traj/wiener_feedforward.hpp"
 
 namespace flexlink {
 namespace {
@@ -123,6 +125,47 @@ Exosystem exosystem_of(const ControllerSpec& spec, int joints) {
   return Exosystem(spec.exo_period, Eigen::Map<const Eigen::VectorXd>(spec.exo_offset.data(), joints), a, b);
 }
 
+// Feliu's nested loop: its references on the arm's model (with the tip mass set to `payload` for the feedforward, (37)),
+// tabulated at the inner rate over the simulation; or the inner loop alone with a motor step.
+std::unique_ptr<Controller> make_nested_loop(const ControllerSpec& spec, const Plant* plant) {
+  const std::string who = "controller 'nested_loop': ";
+  const auto* one = dynamic_cast<const OneLinkPlant*>(plant);
+  if (!one) throw InputError(who + "its references are computed on the arm's one-link model (make_controller's plant)");
+  NestedLoopGains g;
+  const double duration = std::max(spec.nominal_duration, 1.0 / spec.rate);
+  if (spec.motor_step) {
+    auto r = std::make_shared<NestedLoopReference>();
+    r->rate = spec.rate;
+    r->motor = Eigen::VectorXd::Constant(1, spec.motor_step_size);
+    r->motor_rate = Eigen::VectorXd::Zero(1);
+    r->angle = r->angle_rate = Eigen::MatrixXd::Zero(1, static_cast<Eigen::Index>(spec.masses.size()));
+    g.reference = r;
+    g.outer_loop = false;
+  } else {
+    ArmSpec arm = one->arm();
+    if (spec.payload > 0.0) {
+      if (arm.links[0].point_masses.empty()) throw InputError(who + "payload tunes the tip mass of a lumped arm: it has no point masses");
+      arm.links[0].point_masses.back().mass = spec.payload;
+    }
+    const OneLinkPlant model(arm);
+    const OutputTrajectory profile = quasi_parabolic_profile(spec.profile_displacement, spec.profile_acceleration,
+                                                             spec.profile_snap, spec.profile_from);
+    g.reference = std::make_shared<const NestedLoopReference>(nested_loop_reference(model, profile, spec.rate, duration));
+  }
+  g.outer_every = spec.outer_every;
+  g.bandwidth = spec.bandwidth;
+  g.damping = spec.damping;
+  g.coulomb = spec.coulomb;
+  g.coulomb_velocity = spec.coulomb_velocity;
+  g.coupling = spec.coupling;
+  g.rate_from_encoder = spec.rate_from_encoder;
+  g.feedforward = spec.feedforward;
+  g.q_weight = Eigen::Map<const Eigen::VectorXd>(spec.q_weight.data(), static_cast<Eigen::Index>(spec.q_weight.size()));
+  g.r_weight = spec.r_weight.empty() ? 1.0 : spec.r_weight[0];
+  g.masses = spec.masses;
+  return std::make_unique<NestedLoop>(std::move(g));
+}
+
 std::unique_ptr<Controller> make_regulator(const ControllerSpec& spec, const Plant* plant) {
   if (!plant) throw InputError("controller 'nonlinear_regulator': π of (6.147) is solved on the arm's model (make_controller's plant)");
   NonlinearRegulatorGains g;
@@ -160,6 +203,7 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
       return std::make_unique<TwoTimeScale>(std::move(g));
     }
     case ControllerKind::NonlinearRegulator: return make_regulator(spec, plant);
+    case ControllerKind::NestedLoop: return make_nested_loop(spec, plant);
     case ControllerKind::TipRegulation: {
       TipRegulationGains g;
       g.tip = Eigen::Vector2d(spec.tip.at(0), spec.tip.at(1));

@@ -262,6 +262,8 @@ class Parser {
   InitialSpec initial(const Value* v, std::size_t joints, std::size_t modes) const;
   InputSpec input(const Value& v, std::size_t joints) const;
   ControllerSpec regulator(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states) const;
+  ControllerSpec nested_loop(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states,
+                             const std::vector<std::string>& channels) const;
   ControllerSpec controller(const Value& v, std::size_t joints, std::size_t states,
                             const std::vector<std::string>& channels) const;
   //! A list of poles: numbers (real) or [re, im] (the pair re ± j im); `count` in all.
@@ -914,17 +916,20 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                                   const std::vector<std::string>& channels) const {
   const Map map(*this, v, {"type", "kp", "kd", "setpoint", "rate", "gravity_compensation", "derivative", "design", "q", "r",
                            "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
-                           "elbow", "fast_poles", "fast_damping", "fast_rate", "degree", "feedback"});
+                           "elbow", "fast_poles", "fast_damping", "fast_rate", "degree", "feedback", "masses", "profile",
+                           "motor_step", "outer_every", "bandwidth", "damping", "coulomb", "coulomb_velocity", "coupling",
+                           "feedforward", "payload"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
-                                                         "tip_regulation | two_time_scale | nonlinear_regulator"),
+                                                         "tip_regulation | two_time_scale | nonlinear_regulator | nested_loop"),
                                      {{"joint_pd", ControllerKind::JointPd},
                                       {"state_feedback", ControllerKind::StateFeedback},
                                       {"inversion", ControllerKind::Inversion},
                                       {"inversion_feedforward", ControllerKind::InversionFeedforward},
                                       {"tip_regulation", ControllerKind::TipRegulation},
                                       {"two_time_scale", ControllerKind::TwoTimeScale},
-                                      {"nonlinear_regulator", ControllerKind::NonlinearRegulator}});
+                                      {"nonlinear_regulator", ControllerKind::NonlinearRegulator},
+                                      {"nested_loop", ControllerKind::NestedLoop}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
@@ -940,6 +945,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     return spec;
   }
   if (spec.kind == ControllerKind::NonlinearRegulator) return regulator(map, spec, joints, states);
+  if (spec.kind == ControllerKind::NestedLoop) return nested_loop(map, spec, joints, states, channels);
   if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward ||
       spec.kind == ControllerKind::TwoTimeScale) {
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
@@ -1108,6 +1114,62 @@ ControllerSpec Parser::regulator(const Map& map, ControllerSpec spec, std::size_
   return spec;
 }
 
+// nested_loop (control/nested_loop.hpp): Feliu's inner motor loop and outer tip loop, seed 002 sect. 4, 6.3-6.4.
+ControllerSpec Parser::nested_loop(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states,
+                                   const std::vector<std::string>& channels) const {
+  map.only({"type", "masses", "profile", "motor_step", "rate", "outer_every", "bandwidth", "damping", "coulomb",
+            "coulomb_velocity", "coupling", "derivative", "feedforward", "payload", "q", "r"},
+           "a nested_loop controller");
+  if (joints != 1) fail(map.self(), "the nested loop is a one-link law (seed 002's two-mass arm)");
+  spec.rate = 1.0 / 0.003;
+  if (const Value* r = map.find("rate")) spec.rate = positive(*r);
+  const Value& masses = map.require("masses", "the point_angle sensor channels of the mass angles, hub to tip (the camera)");
+  for (const Value& item : list(masses)) {
+    const std::string name = text(item);
+    if (std::find(channels.begin(), channels.end(), name) == channels.end())
+      fail(item, "'" + shown(name) + "' is not a sensor channel of this scenario (sensors: " +
+                     (channels.empty() ? std::string("none") : join(channels, ", ")) + ")");
+    spec.masses.push_back(name);
+  }
+  const Value* profile = map.find("profile");
+  const Value* step = map.find("motor_step");
+  if (!profile && !step) fail(map.self(), "needs a profile {displacement, acceleration, snap} (the tip move) or a motor_step [rad]");
+  if (profile && step) fail(*step, "give either a profile (the outer loop) or a motor_step (the inner loop alone), not both");
+  if (step) {
+    spec.motor_step = true;
+    spec.motor_step_size = real(*step);
+  } else {
+    const Map p(*this, *profile, {"displacement", "acceleration", "snap"});
+    spec.profile_displacement = real(p.require("displacement", "the tip's displacement in rad"));
+    if (spec.profile_displacement == 0.0) fail(p.self(), "displacement must be non-zero");
+    spec.profile_acceleration = positive(p.require("acceleration", "the profile's acceleration level A in rad/s^2"));
+    spec.profile_snap = positive(p.require("snap", "the profile's fourth derivative C in rad/s^4"));
+  }
+  if (const Value* o = map.find("outer_every")) {
+    const long k = integer(*o);
+    if (k < 1 || k > 1000) fail(*o, "the outer loop's period in inner samples must be in [1, 1000], got " + std::to_string(k));
+    spec.outer_every = static_cast<int>(k);
+  }
+  if (const Value* b = map.find("bandwidth")) spec.bandwidth = positive(*b);
+  if (const Value* d = map.find("damping")) spec.damping = positive(*d);
+  if (const Value* c = map.find("coulomb")) spec.coulomb = nonnegative(*c);
+  if (const Value* c = map.find("coulomb_velocity")) spec.coulomb_velocity = positive(*c);
+  if (const Value* c = map.find("coupling")) spec.coupling = boolean(*c);
+  if (const Value* f = map.find("feedforward")) spec.feedforward = boolean(*f);
+  if (const Value* d = map.find("derivative")) spec.rate_from_encoder = choice<bool>(*d, {{"rate", false}, {"backward_difference", true}});
+  else spec.rate_from_encoder = true;
+  if (const Value* m = map.find("payload")) spec.payload = positive(*m);
+  const std::size_t masses_n = states / 2 - joints;
+  if (const Value* q = map.find("q")) {
+    spec.q_weight = reals(*q, 2 * masses_n, "one per mass angle, then one per mass rate", true);
+    for (double w : spec.q_weight)
+      if (w < 0.0) fail(*q, "the LQ state weights must be >= 0");
+  }
+  spec.r_weight = {1.0};
+  if (const Value* r = map.find("r")) spec.r_weight = {positive(*r)};
+  return spec;
+}
+
 std::vector<std::complex<double>> Parser::poles(const Value& v, std::size_t count) const {
   std::vector<std::complex<double>> out;
   for (const Value& item : list(v)) {
@@ -1154,18 +1216,22 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
       fail(name, "'" + shown(spec.name) + "' is not a usable column name (letters, digits, _ . -; starting with a "
                                           "letter or _)");
     }
-    spec.kind = choice<SensorKind>(map.require("type", "joint_angle | strain | tip_acceleration | tip_position"),
+    spec.kind = choice<SensorKind>(map.require("type", "joint_angle | strain | tip_acceleration | tip_position | point_angle"),
                                    {{"joint_angle", SensorKind::JointAngle},
                                     {"strain", SensorKind::Strain},
                                     {"tip_acceleration", SensorKind::TipAcceleration},
-                                    {"tip_position", SensorKind::TipPosition}});
+                                    {"tip_position", SensorKind::TipPosition},
+                                    {"point_angle", SensorKind::PointAngle}});
     switch (spec.kind) {
       case SensorKind::JointAngle:
         map.only({"name", "type", "joint", "gain", "bias"}, "a joint_angle sensor");
         if (const Value* j = map.find("joint")) spec.joint = one_based(*j, "joint");
         break;
-      case SensorKind::Strain: {
-        map.only({"name", "type", "link", "position", "half_thickness", "gain", "bias"}, "a strain sensor");
+      case SensorKind::Strain:
+      case SensorKind::PointAngle: {
+        const bool strain = spec.kind == SensorKind::Strain;
+        if (strain) map.only({"name", "type", "link", "position", "half_thickness", "gain", "bias"}, "a strain sensor");
+        else map.only({"name", "type", "link", "position", "gain", "bias"}, "a point_angle sensor");
         if (const Value* l = map.find("link")) spec.link = one_based(*l, "link");
         const Value& position = map.require("position", "distance from the hub along the link in m");
         spec.position = real(position);
@@ -1176,7 +1242,8 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
                 << shown(position.node.Scalar());
           fail(position, range.str());
         }
-        spec.half_thickness = positive(map.require("half_thickness", "half the link thickness in m"));
+        if (strain) spec.half_thickness = positive(map.require("half_thickness", "half the link thickness in m"));
+        else if (!(spec.position > 0.0)) fail(position, "must be > 0 (the angle of the point at the axis is undefined)");
         break;
       }
       case SensorKind::TipAcceleration:
@@ -1342,6 +1409,8 @@ Scenario Parser::parse(const std::string& text_in) {
   }
   if (const Value* x = top.find("simulate")) s.simulate = simulate(*x, n, sensor_columns(s.sensors));
   s.controller.nominal_duration = s.simulate.duration;
+  if (s.controller.kind == ControllerKind::NestedLoop && !s.initial.theta.empty())
+    s.controller.profile_from = s.initial.theta[0];  // the tip profile starts where the arm rests
   if (s.controller.quintic) {  // the reference starts where the arm does
     s.controller.reference_from = s.initial.theta;
     s.controller.reference_from.resize(n, 0.0);

@@ -1,5 +1,7 @@
 #include "flexlink/sim/sensors.hpp"
 
+#include <cmath>
+
 namespace flexlink {
 
 std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors) {
@@ -21,6 +23,20 @@ bool reads_acceleration(const std::vector<SensorSpec>& sensors) {
   return false;
 }
 
+double point_angle(const Plant& plant, int link, double x, const VecRef& q) {
+  // the link's base frame: the same arm with this link's deflection removed (its own δ do not move its base)
+  thread_local Eigen::VectorXd rigid;
+  rigid = q;
+  int at = plant.joints();
+  for (int i = 0; i < link; ++i) at += plant.basis(i).size();
+  rigid.segment(at, plant.basis(link).size()).setZero();
+  const Eigen::Vector2d base = plant.point_position(link, 0.0, q);
+  const Eigen::Vector2d chord = plant.point_position(link, x, rigid) - plant.point_position(link, 0.0, rigid);
+  const Eigen::Vector2d d = plant.point_position(link, x, q) - base;
+  const Eigen::Vector2d normal(-chord.y(), chord.x());
+  return std::atan2(chord.y(), chord.x()) + d.dot(normal) / chord.squaredNorm();  // α + w(x)/x
+}
+
 void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, const VecRef& q, const VecRef& qd,
                   const VecRef& encoder_angle, const VecRef& qdd, double* out) {
   std::size_t c = 0;
@@ -36,6 +52,7 @@ void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, co
         put(p.y());
         break;
       }
+      case SensorKind::PointAngle: put(point_angle(plant, sen.link - 1, sen.position, q)); break;
     }
   }
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
+#include "flexlink/modes/lumped_modes.hpp"
 #include "detail/format.hpp"
 
 namespace flexlink {
@@ -303,5 +304,43 @@ double WienerMotorPlan::hub_angle(double t) const { return ff_.motor_reference(t
 double WienerMotorPlan::hub_rate(double t) const { return motor_rate_(t); }
 double WienerMotorPlan::tip_reference(double t) const { return ff_.tip_reference(t) - ff_.profile(-1.0); }
 double WienerMotorPlan::profile(double t) const { return ff_.profile(t) - ff_.profile(-1.0); }
+
+NestedLoopReference nested_loop_reference(const OneLinkPlant& model, const OutputTrajectory& profile, double rate,
+                                          double duration) {
+  const auto* lumped = dynamic_cast<const LumpedModes*>(&model.basis(0));
+  if (!lumped) throw InputError("nested loop: the references need a lumped-mass model (modes: {basis: lumped})");
+  if (!(rate > 0.0) || !std::isfinite(rate)) throw InputError("nested loop: the rate must be > 0 Hz");
+  if (!(duration > 0.0) || !std::isfinite(duration)) throw InputError("nested loop: the duration must be > 0 s");
+  const std::vector<PointMass>& masses = lumped->masses();
+  const double tip_x = masses.back().position;
+  const WienerDesign d = wiener_design(motor_angle_transfer(model, tip_x));
+  const RationalFilterResponse motor(d.feedforward_num, d.feedforward_den, profile);
+  const RationalFilterResponse motor_rate(times_s(d.feedforward_num), d.feedforward_den, profile);
+  std::vector<RationalFilterResponse> angle, angle_rate;
+  for (const PointMass& p : masses) {
+    const TransferFunction G = motor_angle_transfer(model, p.position);
+    const RealPolynomial num = multiply(scaled(from_roots(G.zeros), G.gain), d.realisable);  // K_i N_i Q
+    angle.emplace_back(num, d.feedforward_den, profile);
+    angle_rate.emplace_back(times_s(num), d.feedforward_den, profile);
+  }
+  NestedLoopReference r;
+  r.rate = rate;
+  const Eigen::Index samples = static_cast<Eigen::Index>(std::floor(duration * rate + 1e-9)) + 1;
+  const Eigen::Index n = static_cast<Eigen::Index>(masses.size());
+  r.motor.resize(samples);
+  r.motor_rate.resize(samples);
+  r.angle.resize(samples, n);
+  r.angle_rate.resize(samples, n);
+  for (Eigen::Index k = 0; k < samples; ++k) {
+    const double t = static_cast<double>(k) / rate;
+    r.motor(k) = motor(t);
+    r.motor_rate(k) = motor_rate(t);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      r.angle(k, i) = angle[static_cast<std::size_t>(i)](t);
+      r.angle_rate(k, i) = angle_rate[static_cast<std::size_t>(i)](t);
+    }
+  }
+  return r;
+}
 
 }  // namespace flexlink

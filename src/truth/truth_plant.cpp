@@ -87,6 +87,7 @@ double default_noise_std(SensorKind kind) {
     case SensorKind::Strain: return 1e-6;
     case SensorKind::TipAcceleration: return 0.02;
     case SensorKind::TipPosition: return 2e-4;
+    case SensorKind::PointAngle: return 5e-4;
   }
   return 0.0;
 }
@@ -700,7 +701,8 @@ struct TruthModel {
   virtual double tip_acceleration(int link, const Eigen::Ref<const Eigen::VectorXd>& q,
                                   const Eigen::Ref<const Eigen::VectorXd>& qd,
                                   const Eigen::Ref<const Eigen::VectorXd>& qdd) const = 0;
-  virtual Eigen::Vector2d tip_position(int link, const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
+  virtual Eigen::Vector2d point_position(int link, double x, const Eigen::Ref<const Eigen::VectorXd>& q) const = 0;
+  Eigen::Vector2d tip_position(int link, const Eigen::Ref<const Eigen::VectorXd>& q) const { return point_position(link, length(link), q); }
   //! For the drive defaults of joint 1: its hub inertia, the inertia it moves (hub excluded), the first
   //! clamped frequency.
   virtual double hub_inertia() const = 0;
@@ -733,8 +735,8 @@ struct OneLinkModel final : TruthModel {
                           const Eigen::Ref<const Eigen::VectorXd>& qdd) const override {
     return p.tip_normal_acceleration(q, qd, qdd);
   }
-  Eigen::Vector2d tip_position(int, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
-    return p.point_position(p.length(), q);
+  Eigen::Vector2d point_position(int, double x, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    return p.point_position(x, q);
   }
   double hub_inertia() const override { return p.hub_inertia(); }
   double link_inertia() const override { return p.link_inertia(); }
@@ -765,8 +767,8 @@ struct TwoLinkModel final : TruthModel {
                           const Eigen::Ref<const Eigen::VectorXd>& qdd) const override {
     return p.tip_normal_acceleration(link, q, qd, qdd);
   }
-  Eigen::Vector2d tip_position(int link, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
-    return p.point_position(link, p.length(link), q);
+  Eigen::Vector2d point_position(int link, double x, const Eigen::Ref<const Eigen::VectorXd>& q) const override {
+    return p.point_position(link, x, q);
   }
   double hub_inertia() const override { return p.hub_inertia(0); }
   double link_inertia() const override { return p.arm_inertia(); }
@@ -1100,7 +1102,7 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   // ---- sensors ----------------------------------------------------------------------------------------------
   std::vector<Channel> channels;
   for (const SensorSpec& sen : s.sensors) {
-    if (sen.kind == SensorKind::Strain && !(sen.position >= 0.0 && sen.position <= plant.length(sen.link - 1)))
+    if ((sen.kind == SensorKind::Strain || sen.kind == SensorKind::PointAngle) && !(sen.position >= 0.0 && sen.position <= plant.length(sen.link - 1)))
       throw InputError("sensor '" + sen.name + "': position " + num(sen.position) + " outside the link");
     const int comps = sen.kind == SensorKind::TipPosition ? 2 : 1;
     for (int c = 0; c < comps; ++c) {
@@ -1305,6 +1307,11 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
           v = plant.tip_acceleration(ch.sensor->link - 1, q, qd, xdot.segment(sim.np, nq));
           break;
         case SensorKind::TipPosition: v = plant.tip_position(ch.sensor->link - 1, q)(ch.component); break;
+        case SensorKind::PointAngle: {
+          const Eigen::Vector2d p = plant.point_position(ch.sensor->link - 1, ch.sensor->position, q);
+          v = std::atan2(p.y(), p.x());
+          break;
+        }
       }
       clean[c] = v;
       double m = ch.gain * v + ch.bias;

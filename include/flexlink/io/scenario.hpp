@@ -54,7 +54,7 @@ struct TrajectorySpec {
 };
 
 enum class ControllerKind {
-  None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale, NonlinearRegulator
+  None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale, NonlinearRegulator, NestedLoop
 };
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
@@ -111,6 +111,16 @@ struct ControllerSpec {
   std::vector<double> move_displacement;             //!< go_and_return: Δy [rad], one per joint
   double move_duration = 0.0, move_start = 0.0;      //!< go_and_return [s]
   int move_order = 6, harmonics = 0;                 //!< smoothstep order; Fourier terms kept
+
+  // nested_loop (control/nested_loop.hpp): NestedLoopGains' fields and the tip profile
+  std::vector<std::string> masses;                   //!< point_angle channels, hub to tip
+  bool motor_step = false;                           //!< `motor_step:` the inner loop alone, θ_mr a step
+  double motor_step_size = 0.0;                      //!< [rad]
+  double profile_displacement = 0.0, profile_acceleration = 0.0, profile_snap = 0.0, profile_from = 0.0;
+  int outer_every = 2;
+  double bandwidth = 100.0, damping = 0.8, coulomb = 0.0, coulomb_velocity = 0.01;
+  bool coupling = true, feedforward = true;
+  double payload = -1.0;                             //!< the tip mass the feedforward is tuned for (37) [kg]; < 0: the model's
 };
 
 struct OutputSpec {

@@ -43,6 +43,7 @@ class LumpedModes final : public ModalBasis {
   //! Feliu (13) and (15) for this geometry and these masses.
   FeliuMatrices feliu_matrices() const;
   const std::vector<PointMass>& masses() const { return masses_; }
+  double flexural_rigidity() const { return EI_; }  //!< EI [N m²]
 
  private:
   double length_, EI_;

@@ -18,6 +18,13 @@ std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors);
 //! True when a tip accelerometer is among the sensors (read_sensors() then needs q̈).
 bool reads_acceleration(const std::vector<SensorSpec>& sensors);
 
+//! What a point_angle sensor reads: the angle of the point at x on `link` (0-based) about that link's joint, to first
+//! order in the deflection as the model's kinematics are, α + w(x)/x (α the link's base-frame angle; Feliu's
+//! θ_i = ŷ(x_i)/x_i of (13)). The atan2 of the point's model position would shorten a deflected beam by (w/x)³/3 —
+//! 0.02 rad at the 0.4 rad of a motor step against a held tip. The truth plant's camera reads atan2 of its
+//! geometrically exact position.
+double point_angle(const Plant& plant, int link, double x, const VecRef& q);
+
 //! Every channel (sensor_columns() order) into `out` at state (q, q̇): a joint_angle sensor reads
 //! `encoder_angle(joint)` (the motor shaft's on a compliant joint, else the hub's), a tip_acceleration sensor
 //! uses `qdd` (the accelerations under the torque in force; ignored when reads_acceleration() is false).

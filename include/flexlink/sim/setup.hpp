@@ -50,14 +50,15 @@ enum class SensorKind {
   Strain,           ///< bending strain on the link's +y surface, ε = −h w''(x)
   TipAcceleration,  ///< absolute tip acceleration along the link normal at the tip (no gravity pick-up)
   TipPosition,      ///< tip position, columns NAME_x and NAME_y
+  PointAngle,       ///< angle atan2(y, x) of the point at `position` on a link seen from the base axis (a camera on a marker)
 };
 
 struct SensorSpec {
   std::string name;  //!< also its CSV column (or column prefix for tip_position)
   SensorKind kind = SensorKind::JointAngle;
   int joint = 1;                 //!< 1-based (JointAngle)
-  int link = 1;                  //!< 1-based (Strain, TipAcceleration, TipPosition)
-  double position = 0.0;         //!< x along the link [m] (Strain)
+  int link = 1;                  //!< 1-based (Strain, TipAcceleration, TipPosition, PointAngle)
+  double position = 0.0;         //!< x along the link [m] (Strain, PointAngle)
   double half_thickness = 0.0;   //!< h [m] (Strain)
   double gain = 1.0;             //!< the sensor reads gain · value + bias (a calibration error)
   double bias = 0.0;             //!< [the sensor's unit]

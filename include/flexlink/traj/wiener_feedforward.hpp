@@ -17,6 +17,7 @@
 #include <complex>
 #include <vector>
 
+#include "flexlink/control/nested_loop.hpp"
 #include "flexlink/dynamics/transfer.hpp"
 #include "flexlink/traj/frequency_inversion.hpp"
 #include "flexlink/traj/torque_plan.hpp"
@@ -116,5 +117,17 @@ class WienerMotorPlan : public TorquePlan {
   RationalFilterResponse motor_rate_;  // s Ĝ_n P_p
   double duration_ = 0.0;
 };
+
+//! The references of Feliu's nested loop (control/nested_loop.hpp), tabulated at t_k = k/rate for k·(1/rate) ≤
+//! `duration`: the motor feedforward Ĝ_n P_p (38) and its rate, and each mass's θ_ir = G_i Ĝ_n P_p with
+//! G_i = motor_angle_transfer() to the mass at x_i. The tip's is θ_nr = G_n Ĝ_n P_p (16). For the middle mass the
+//! printed (39) reads T_1 = (−98.88 m_2 s² + 1273.3)/(s² − 1273.3), which has the wrong sign in the numerator and
+//! a pole at +35.68 rad/s applied on its own; derived: T_1 = G_1/G_n = (98.88 m_2 s² + 1273.3)/(1273.3 − s²) (DC gain
+//! 1), used as G_1 Ĝ_n = K_1 N_1 Q/(κ Π(s − a_i)Π(s + b̄_j)) — every G_i has the clamped poles D, which cancel.
+//! The model is the feedforward's: a lumped one-link arm whose tip mass is the payload it is tuned for — Ĝ_n of
+//! (37) depends on that mass m_2 alone through its numerator det(M s² − EI A) (Fig. 13), so building the model with
+//! the payload is (37). InputError for another basis.
+NestedLoopReference nested_loop_reference(const OneLinkPlant& model, const OutputTrajectory& profile, double rate,
+                                          double duration);
 
 }  // namespace flexlink
