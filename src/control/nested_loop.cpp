@@ -55,6 +55,11 @@ void NestedLoop::reset(const Plant& plant) {
   if (!(J_ > 0.0)) throw InputError(who + "the motor inertia (hub.inertia) must be > 0: the inner loop's gains are J ω_n², 2 J ζ ω_n");
   H_ = f.H;
   h_motor_ = f.h_motor;
+  // on a current-driven motor the law's output is the current K i of (14): τ/(η N K_t)
+  const MotorSpec& motor = plant.arm().joints.empty() ? MotorSpec{} : plant.arm().joints[0].motor;
+  if (motor.active() && motor.command == MotorCommand::Voltage)
+    throw InputError(who + "drives its motor by current (seed 002's amplifier); the arm's motor takes a voltage");
+  per_ampere_ = motor.active() ? motor.joint_torque_per_ampere() : 0.0;
   // outer design on (13) with θ_m as the input: Θ̈ = M⁻¹EI (AΘ + Bθ_m)
   const double EI = lumped->flexural_rigidity();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n), B = Eigen::MatrixXd::Zero(2 * n, 1);
@@ -106,7 +111,7 @@ void NestedLoop::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) {
   if (gains_.coupling) u += H_.dot(m.sensors.head(n)) + h_motor_ * theta_m;  // Ĉ_t = HΘ + h_{n+1}θ_m (15)
   // Ĉ_F sgn θ̇_m, smoothed over the Coulomb velocity: a hard sign at rest would push the motor off every stop
   if (gains_.coulomb > 0.0) u += gains_.coulomb * std::tanh(rate_m / gains_.coulomb_velocity);
-  tau(0) = u;
+  tau(0) = per_ampere_ > 0.0 ? u / per_ampere_ : u;
   ++k_;
 }
 
@@ -124,6 +129,7 @@ std::string NestedLoop::describe() const {
     o << "; motor reference only";
   }
   if (gains_.model) o << ", on its own model";
+  if (per_ampere_ > 0.0) o << ", output the motor current";
   o << ")";
   return o.str();
 }

@@ -39,9 +39,10 @@ constexpr double kPivotTolerance = 1e-13;
 
 }  // namespace
 
-MultilinkPlant::MultilinkPlant(const ArmSpec& arm) : MultilinkPlant(arm, default_bases(arm)) {}
+MultilinkPlant::MultilinkPlant(const ArmSpec& arm) : MultilinkPlant(arm, default_bases(with_rotor_inertia(arm))) {}
 
-MultilinkPlant::MultilinkPlant(const ArmSpec& arm, std::vector<std::unique_ptr<ModalBasis>> bases) : arm_(arm) {
+MultilinkPlant::MultilinkPlant(const ArmSpec& arm, std::vector<std::unique_ptr<ModalBasis>> bases)
+    : arm_(with_rotor_inertia(arm)) {  // the motor rotors in the hub inertia
   build(std::move(bases));
 }
 

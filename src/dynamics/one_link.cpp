@@ -8,7 +8,8 @@
 
 namespace flexlink {
 
-OneLinkPlant::OneLinkPlant(const ArmSpec& arm) : arm_(arm) {
+OneLinkPlant::OneLinkPlant(const ArmSpec& spec) : arm_(with_rotor_inertia(spec)) {
+  const ArmSpec& arm = arm_;  // the motor rotors in the hub inertia
   if (arm.links.size() != 1) throw InputError("OneLinkPlant: needs exactly one link");
   const LinkSpec& link = arm.links[0];
   basis_ = make_basis(link, tip_load(arm, 0));

@@ -260,7 +260,7 @@ class Parser {
   PayloadSpec payload(const Value& v) const;
   Eigen::Vector2d gravity(const Value& v) const;
   InitialSpec initial(const Value* v, std::size_t joints, std::size_t modes) const;
-  InputSpec input(const Value& v, std::size_t joints) const;
+  InputSpec input(const Value& v, const std::vector<JointSpec>& joints) const;
   ControllerSpec regulator(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states) const;
   ControllerSpec nested_loop(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states,
                              const std::vector<std::string>& channels) const;
@@ -685,7 +685,7 @@ std::vector<JointSpec> Parser::joints(const Value& v, std::size_t count) const {
   }
   std::vector<JointSpec> out;
   for (const Value& entry : entries) {
-    const Map joint(*this, entry, {"friction", "actuator"});
+    const Map joint(*this, entry, {"friction", "actuator", "motor"});
     JointSpec spec;
     if (const Value* f = joint.find("friction")) {
       const Map friction(*this, *f, {"viscous", "coulomb", "coulomb_velocity", "stiction", "stribeck_velocity"});
@@ -709,6 +709,38 @@ std::vector<JointSpec> Parser::joints(const Value& v, std::size_t count) const {
              "a compliant joint (joint_stiffness > 0) needs motor_inertia > 0 in kg m^2");
       if (x.backlash > 0.0 && !(x.joint_stiffness > 0.0))
         fail(*act.find("backlash"), "backlash is the gap of the gearbox spring: give joint_stiffness and motor_inertia too");
+    }
+    if (const Value* m = joint.find("motor")) {
+      const Map mo(*this, *m, {"torque_constant", "back_emf", "resistance", "inductance", "gear_ratio", "efficiency",
+                               "rotor_inertia", "current_limit", "voltage_limit", "current_lag", "command"});
+      MotorSpec& x = spec.motor;
+      x.torque_constant = positive(mo.require("torque_constant", "K_t in N m/A"));
+      x.back_emf = x.torque_constant;  // SI: K_e = K_t for an ideal motor
+      if (const Value* v = mo.find("command"))
+        x.command = choice<MotorCommand>(*v, {{"current", MotorCommand::Current}, {"voltage", MotorCommand::Voltage}});
+      if (const Value* v = mo.find("back_emf")) x.back_emf = nonnegative(*v);
+      if (const Value* v = mo.find("gear_ratio")) x.gear_ratio = positive(*v);
+      if (const Value* v = mo.find("efficiency")) {
+        x.efficiency = positive(*v);
+        if (x.efficiency > 1.0) fail(*v, "the gearbox efficiency must be in (0, 1], got " + shown(v->node.Scalar()));
+      }
+      if (const Value* v = mo.find("rotor_inertia")) x.rotor_inertia = nonnegative(*v);
+      if (const Value* v = mo.find("current_limit")) x.current_limit = positive(*v);
+      if (const Value* v = mo.find("voltage_limit")) x.voltage_limit = positive(*v);
+      const bool voltage = x.command == MotorCommand::Voltage;
+      if (const Value* v = mo.find("resistance")) x.resistance = positive(*v);
+      else if (voltage) fail(*m, "a voltage drive needs the armature resistance (resistance: R in ohm)");
+      if (const Value* v = mo.find("inductance")) {
+        if (!voltage) fail(*v, "the armature inductance matters for a voltage drive only (command: voltage); a current drive's loop lag is current_lag");
+        x.inductance = nonnegative(*v);
+      }
+      if (const Value* v = mo.find("current_lag")) {
+        if (voltage) fail(*v, "current_lag is a current drive's loop lag (command: current); a voltage drive has the inductance");
+        x.current_lag = nonnegative(*v);
+      }
+      if (const Value* v = mo.find("voltage_limit"); v && !voltage) fail(*v, "goes with command: voltage (a current drive has current_limit)");
+      if (spec.actuator.active())
+        fail(*m, "a motor and an actuator (delay, lag, dead zone, joint spring) on one joint are not modelled together");
     }
     out.push_back(spec);
   }
@@ -745,9 +777,22 @@ InitialSpec Parser::initial(const Value* v, std::size_t joints, std::size_t mode
   return spec;
 }
 
-InputSpec Parser::input(const Value& v, std::size_t joints) const {
-  const Map map(*this, v, {"type", "file", "column", "interpolation", "amplitude", "start", "duration"});
+InputSpec Parser::input(const Value& v, const std::vector<JointSpec>& joint_specs) const {
+  const std::size_t joints = joint_specs.size();
+  const Map map(*this, v, {"type", "file", "column", "interpolation", "amplitude", "start", "duration", "quantity"});
   InputSpec spec;
+  // what the values are: each joint takes its drive's command (a torque, or its motor's current or voltage)
+  const auto command_of = [](const JointSpec& j) {
+    return !j.motor.active() ? std::string("torque") : j.motor.command == MotorCommand::Current ? "current" : "voltage";
+  };
+  if (const Value* q = map.find("quantity")) {
+    const std::string want = text(*q);
+    choice<int>(*q, {{"torque", 0}, {"current", 1}, {"voltage", 2}});
+    for (std::size_t j = 0; j < joints; ++j)
+      if (command_of(joint_specs[j]) != want)
+        fail(*q, want + " needs " + (want == "torque" ? std::string("no motor") : "a motor with command: " + want) + " on joint " +
+                     std::to_string(j + 1) + " (joints[" + std::to_string(j) + "] takes a " + command_of(joint_specs[j]) + ")");
+  }
   if (const Value* type = map.find("type")) {
     spec.kind = choice<InputKind>(*type, {{"step", InputKind::Step}, {"pulse", InputKind::Pulse},
                                           {"file", InputKind::File}});
@@ -763,17 +808,17 @@ InputSpec Parser::input(const Value& v, std::size_t joints) const {
     case InputKind::Pulse: {
       const bool pulse = spec.kind == InputKind::Pulse;
       if (pulse) {
-        map.only({"type", "amplitude", "start", "duration"}, "a pulse input");
+        map.only({"type", "amplitude", "start", "duration", "quantity"}, "a pulse input");
       } else {
-        map.only({"type", "amplitude", "start"}, "a step input");
+        map.only({"type", "amplitude", "start", "quantity"}, "a step input");
       }
-      spec.amplitude = reals(map.require("amplitude", "torque in N m, " + per_joint), joints, per_joint, false);
+      spec.amplitude = reals(map.require("amplitude", "torque in N m (a motor's current in A or voltage in V), " + per_joint), joints, per_joint, false);
       if (const Value* start = map.find("start")) spec.start = nonnegative(*start);
       if (pulse) spec.duration = positive(map.require("duration", "pulse length in s"));
       break;
     }
     case InputKind::File: {
-      map.only({"type", "file", "column", "interpolation"}, "a file input");
+      map.only({"type", "file", "column", "interpolation", "quantity"}, "a file input");
       const Value& file = map.require("file", "CSV file with the recorded torque");
       const std::string name = text(file);
       const fs::path resolved = resolve(base_dir_, name);
@@ -1394,7 +1439,7 @@ Scenario Parser::parse(const std::string& text_in) {
   }
 
   s.initial = initial(top.find("initial"), n, modes);
-  if (const Value* x = top.find("input")) s.input = input(*x, n);
+  if (const Value* x = top.find("input")) s.input = input(*x, s.arm.joints);
   if (const Value* x = top.find("sensors")) s.sensors = sensors(*x, s.arm.links);
   if (const Value* x = top.find("controller")) s.controller = controller(*x, n, 2 * (n + modes), sensor_columns(s.sensors));
   if (const Value* x = top.find("trajectory")) {

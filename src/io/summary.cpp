@@ -63,6 +63,22 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
       o << " (WARNING: 6.87 fails, " << (c.kp_min <= c.alpha ? "lambda_min(K_P) " + fmt(c.kp_min) : "lambda_min(K) " + fmt(c.k_min))
         << " <= alpha " << c.alpha << " of (6.83): global convergence to the set point is not guaranteed)";
   }
+  // a motor's drive limit (current or voltage, the unit of its command)
+  for (std::size_t j = 0; j < s.arm.joints.size(); ++j) {
+    const MotorSpec& m = s.arm.joints[j].motor;
+    if (!m.active()) continue;
+    const bool current = m.command == MotorCommand::Current;
+    const double lim = current ? m.current_limit : m.voltage_limit;
+    const char* unit = current ? " A" : " V";
+    o << "; joint " << j + 1 << " driven by a DC motor (" << (current ? "current" : "voltage") << " command";
+    if (m.back_emf_damping() > 0.0 && m.inductance == 0.0) o << ", back-EMF damping " << m.back_emf_damping() << " N m s/rad";
+    o << ")";
+    if (lim > 0.0) {
+      o << ", " << (current ? "current" : "voltage") << " limit " << lim << unit;
+      if (r.stats.saturated_rows > 0) o << " HIT on " << r.stats.saturated_rows << " of " << r.table.rows() << " rows (peak demand " << r.stats.peak_demand << unit << ")";
+      else o << " not reached (peak " << r.stats.peak_demand << unit << ")";
+    }
+  }
   if (!s.simulate.torque_limit.empty()) {
     o << "; torque limit " << s.simulate.torque_limit[0] << (s.simulate.torque_limit.size() > 1 ? " N m (joint 1)" : " N m");
     if (r.stats.saturated_rows > 0)

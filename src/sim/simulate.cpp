@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <exception>
 #include <memory>
 #include <random>
@@ -50,6 +51,10 @@ struct Integration {
   std::vector<ActuatorSpec> act;
   std::vector<JointFrictionSpec> friction;
   std::vector<int> lag_index, motor_index;
+  // DC motors (MotorSpec): per joint the armature current's state (a current drive's loop lag, a voltage drive's
+  // inductance), or -1.
+  std::vector<MotorSpec> dc;
+  std::vector<int> current_index;
   int nx = 0;                       // full state size
   Eigen::VectorXd u_plant;          // the torque that reaches the joints
 
@@ -75,9 +80,21 @@ struct Integration {
     const double w = act[j].dead_zone;
     return a > w ? a - w : (a < -w ? a + w : 0.0);
   }
+  // The armature current of joint j's motor: a current drive's command (or its lagged state), a voltage drive's
+  // (v − K_e N θ̇)/R (or its inductance state), through the amplifier's current limit.
+  double current(int j, const double* x) const {
+    const MotorSpec& m = dc[j];
+    double i = 0.0;
+    if (current_index[j] >= 0) i = x[current_index[j]];
+    else if (m.command == MotorCommand::Current) i = u(j);
+    else i = (u(j) - m.back_emf * m.gear_ratio * encoder_rate(j, x)) / m.resistance;
+    const double lim = m.current_limit;
+    return lim > 0.0 ? std::max(-lim, std::min(lim, i)) : i;
+  }
   // u_plant from the state and the command `u`.
   void joint_torques(const double* x) {
-    for (int j = 0; j < n; ++j) u_plant(j) = motor_index[j] >= 0 ? spring(j, x) : drive(j, x);
+    for (int j = 0; j < n; ++j)
+      u_plant(j) = dc[j].active() ? dc[j].joint_torque_per_ampere() * current(j, x) : (motor_index[j] >= 0 ? spring(j, x) : drive(j, x));
   }
   std::string last_error;           // CVODE's own message, captured instead of printed
   std::exception_ptr failure;       // an exception thrown inside rhs(), rethrown after CVODE returns
@@ -182,6 +199,11 @@ int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   xd.segment(in.nq, in.nq) = in.qdd;
   for (int j = 0; j < in.n; ++j) {
     if (const int l = in.lag_index[j]; l >= 0) xd(l) = (in.u(j) - x(l)) / in.act[j].lag;  // T_a τ̇_a = u − τ_a
+    if (const int c = in.current_index[j]; c >= 0) {
+      const MotorSpec& mo = in.dc[j];
+      if (mo.command == MotorCommand::Current) xd(c) = (in.u(j) - x(c)) / mo.current_lag;  // T_i i̇ = i_c − i
+      else xd(c) = (in.u(j) - mo.resistance * x(c) - mo.back_emf * mo.gear_ratio * in.encoder_rate(j, xp)) / mo.inductance;  // L i̇ = v − R i − K_e N θ̇
+    }
     if (const int m = in.motor_index[j]; m >= 0) {
       const double w = x(m + 1);
       xd(m) = w;  // J_m θ̈_m = drive − spring (the joint friction stays on the link side, in the plant)
@@ -213,12 +235,25 @@ std::string exact_discretisation_blocker(const Plant& plant, const SimulationSet
   for (const JointSpec& j : arm.joints) {
     if (j.friction.coulomb != 0.0 || j.friction.stiction != 0.0) return "Coulomb friction or stiction is nonlinear";
     if (j.actuator.active()) return "the drive (delay, lag, dead zone, joint spring) is not discretised";
+    if (j.motor.active()) return "the DC motor drive is not discretised";
   }
   const InputSpec& in = s.input;
   if (in.kind == InputKind::File && in.interpolation != Interpolation::Zoh) return "a linearly interpolated input is not held";
   if (in.kind == InputKind::Function && !in.function_piecewise_constant) return "the input function is not piecewise constant";
   if (controller && !(controller->rate() > 0.0)) return "a continuous controller acts inside the right-hand side";
   return "";
+}
+
+// InputError "WHO …" for motor parameters that do not make a drive.
+void check_motor(const MotorSpec& m, const std::string& who) {
+  if (!std::isfinite(m.torque_constant)) throw InputError(who + "torque_constant must be finite");
+  if (!(m.gear_ratio > 0.0) || !std::isfinite(m.gear_ratio)) throw InputError(who + "gear_ratio must be > 0");
+  if (!(m.efficiency > 0.0) || m.efficiency > 1.0) throw InputError(who + "efficiency must be in (0, 1]");
+  if (!(m.back_emf >= 0.0) || !(m.rotor_inertia >= 0.0) || !(m.current_limit >= 0.0) || !(m.voltage_limit >= 0.0) ||
+      !(m.inductance >= 0.0) || !(m.current_lag >= 0.0))
+    throw InputError(who + "back_emf, rotor_inertia, limits, inductance and current_lag must be >= 0");
+  if (m.command == MotorCommand::Voltage && !(m.resistance > 0.0))
+    throw InputError(who + "a voltage drive needs the armature resistance > 0 ohm");
 }
 
 std::vector<double> sized(const std::vector<double>& v, std::size_t n, const char* what) {
@@ -302,8 +337,19 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   in.act.assign(n, ActuatorSpec{});
   in.lag_index.assign(n, -1);
   in.motor_index.assign(n, -1);
+  in.dc.assign(n, MotorSpec{});
+  in.current_index.assign(n, -1);
   const std::vector<JointSpec>& joints = plant.arm().joints;
   for (int j = 0; j < n && j < static_cast<int>(joints.size()); ++j) {
+    if (const MotorSpec& mo = in.dc[j] = joints[j].motor; mo.active()) {
+      const std::string who = "joints[" + std::to_string(j) + "].motor: ";
+      check_motor(mo, who);
+      if (joints[j].actuator.active())
+        throw InputError(who + "a motor and an actuator (delay, lag, dead zone, joint spring) on one joint are not modelled "
+                               "together; a current drive's loop lag is motor.current_lag");
+      if ((mo.command == MotorCommand::Current && mo.current_lag > 0.0) || (mo.command == MotorCommand::Voltage && mo.inductance > 0.0))
+        in.current_index[j] = in.nx++;
+    }
     const ActuatorSpec& a = in.act[j] = joints[j].actuator;
     if (a.lag > 0.0) in.lag_index[j] = in.nx++;
     if (a.joint_stiffness > 0.0) {
@@ -381,10 +427,21 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
                        "' is continuous; noise is drawn per sample, so give it a rate > 0");
     in.noise_rng.seed(opt.noise_seed);
   }
-  if (!opt.torque_limit.empty()) {
-    const std::vector<double> lim = sized(opt.torque_limit, n, "simulate.torque_limit");
+  // the command's limit per joint: simulate.torque_limit on a torque-driven joint, the drive's current or voltage
+  // limit on a motor's
+  bool any_motor_limit = false;
+  for (int j = 0; j < n; ++j)
+    any_motor_limit |= in.dc[j].active() && (in.dc[j].command == MotorCommand::Current ? in.dc[j].current_limit : in.dc[j].voltage_limit) > 0.0;
+  if (!opt.torque_limit.empty() || any_motor_limit) {
+    const std::vector<double> lim = opt.torque_limit.empty() ? std::vector<double>(n, std::numeric_limits<double>::infinity())
+                                                             : sized(opt.torque_limit, n, "simulate.torque_limit");
     in.limit = Eigen::Map<const Eigen::VectorXd>(lim.data(), n);
     if (!(in.limit.array() > 0.0).all()) throw InputError("simulate.torque_limit: every limit must be > 0 N m");
+    for (int j = 0; j < n; ++j)
+      if (in.dc[j].active()) {
+        const double m = in.dc[j].command == MotorCommand::Current ? in.dc[j].current_limit : in.dc[j].voltage_limit;
+        in.limit(j) = m > 0.0 ? m : std::numeric_limits<double>::infinity();
+      }
     in.demand = Eigen::VectorXd::Zero(n);
   }
   in.qdd = Eigen::VectorXd::Zero(nq);

@@ -997,6 +997,9 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   const bool one = nj == 1;
 
   // ---- the joints: friction, compliance, actuator (the effects on joint 1) -------------------------------
+  for (std::size_t j = 0; j < s.arm.joints.size(); ++j)
+    if (s.arm.joints[j].motor.active())
+      throw InputError("joints[" + std::to_string(j) + "].motor: the truth plant does not model DC motors yet; drive it by torque");
   TruthSim sim;
   sim.plant = &plant;
   sim.nq = nq;

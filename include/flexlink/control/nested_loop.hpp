@@ -8,8 +8,9 @@
 /// with Θ the measured mass angles (the camera) and H, h_{n+1} of (15)/(33) from the law's lumped model; the tip torque
 /// term h_{n+2} T_n is zero (a free tip carries no torque). The seed gives no inner law — Fig. 4 and the design of its
 /// reference [Rattan 1988c] are not in the text — so this PD-plus-compensation is derived from (14)-(15): "very high
-/// gains" with both compensations, which is all the seed says. The current limit (4.12 A in the seed) is the drive's:
-/// simulate.torque_limit = K·4.12 A.
+/// gains" with both compensations, which is all the seed says. On an arm whose joint has a current-driven motor
+/// (joints[0].motor, model/motor.hpp) the output is the current τ/(η N K_t) and the drive's current_limit (4.12 A in the
+/// seed) clips it; on a torque-driven joint the output is τ (the limit is then simulate.torque_limit = K·4.12 A).
 ///
 /// Outer loop (the tip, every `outer_every` inner samples, 6 ms in the seed): the motor reference
 ///   θ_mr = Ĝ_n P_p + Λ (x_r − x),   x = (θ_1 … θ_n, θ̇_1 … θ̇_n)                                   (38), (40)
@@ -76,6 +77,7 @@ class NestedLoop final : public Controller {
 
  private:
   NestedLoopGains gains_;
+  double per_ampere_ = 0.0;  // η N K_t of a current-driven motor (0: the output is the joint torque)
   double J_ = 0.0, h_motor_ = 0.0, theta_mr_ = 0.0, rate_mr_ = 0.0, last_motor_ = 0.0;
   long k_ = 0;
   Eigen::RowVectorXd lambda_, H_;

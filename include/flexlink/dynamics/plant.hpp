@@ -23,7 +23,7 @@ class Plant {
   virtual int joints() const = 0;
   //! Number of generalised coordinates n + Σ n_ei.
   virtual int dofs() const = 0;
-  //! The arm this plant was built from.
+  //! The arm this plant was built from, the motor rotors folded into the hubs (with_rotor_inertia()).
   virtual const ArmSpec& arm() const = 0;
   //! Shape functions of link `link` (0-based).
   virtual const ModalBasis& basis(int link) const = 0;

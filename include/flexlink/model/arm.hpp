@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "flexlink/model/motor.hpp"
+
 namespace flexlink {
 
 //! Which family of shape functions discretises a link's deflection w(x,t) = Σ φ_j(x) δ_j(t) (6.54).
@@ -103,6 +105,7 @@ struct ActuatorSpec {
 struct JointSpec {
   JointFrictionSpec friction;
   ActuatorSpec actuator;
+  MotorSpec motor;  //!< a DC motor and gearbox (active() when its torque constant is set)
 };
 
 //! Property 6.4 approximations of the kinetic energy of a MultilinkPlant. Each one replaces H(q) by an
@@ -147,6 +150,11 @@ struct ArmSpec {
   //! stiffening then acts only through the positions (gravity) and not through T.
   InertiaApproximation inertia_approximation = InertiaApproximation::Exact;
 };
+
+//! The arm the plants are built on: each joint's motor rotor, reflected through its gear (N² J_r), added to the hub
+//! inertia of its link (the rotor turns with the hub) and its rotor_inertia set to 0, so folding twice changes
+//! nothing. The identity without motors.
+ArmSpec with_rotor_inertia(const ArmSpec& arm);
 
 //! Lower-case name of a basis as the scenario spells it ("unconstrained", ...).
 const char* to_string(BasisKind kind);
