@@ -228,6 +228,7 @@ std::string channel_unit(const Scenario& s, const std::string& channel) {
       case SensorKind::TipAcceleration: return "m/s²";
       case SensorKind::TipPosition: return "m";
       case SensorKind::PointAngle: return "rad";
+      case SensorKind::Deflection: return k.deflection_metres ? "m" : "rad";
     }
   }
   return "";

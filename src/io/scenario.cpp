@@ -1251,32 +1251,35 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
     return static_cast<int>(i);
   };
   for (const Value& entry : list(v)) {
-    const Map map(*this, entry, {"name", "type", "joint", "link", "position", "half_thickness", "gain", "bias"});
+    const Map map(*this, entry, {"name", "type", "joint", "link", "position", "half_thickness", "gain", "bias", "resolution",
+                                 "calibration", "unit"});
     SensorSpec spec;
     if (const Value* g = map.find("gain")) spec.gain = real(*g);
     if (const Value* b = map.find("bias")) spec.bias = real(*b);
+    if (const Value* r = map.find("resolution")) spec.resolution = positive(*r);
     const Value& name = map.require("name", "the sensor's CSV column name");
     spec.name = text(name);
     if (!is_valid_column_name(spec.name)) {
       fail(name, "'" + shown(spec.name) + "' is not a usable column name (letters, digits, _ . -; starting with a "
                                           "letter or _)");
     }
-    spec.kind = choice<SensorKind>(map.require("type", "joint_angle | strain | tip_acceleration | tip_position | point_angle"),
+    spec.kind = choice<SensorKind>(map.require("type", "joint_angle | strain | tip_acceleration | tip_position | point_angle | deflection"),
                                    {{"joint_angle", SensorKind::JointAngle},
                                     {"strain", SensorKind::Strain},
                                     {"tip_acceleration", SensorKind::TipAcceleration},
                                     {"tip_position", SensorKind::TipPosition},
-                                    {"point_angle", SensorKind::PointAngle}});
+                                    {"point_angle", SensorKind::PointAngle},
+                                    {"deflection", SensorKind::Deflection}});
     switch (spec.kind) {
       case SensorKind::JointAngle:
-        map.only({"name", "type", "joint", "gain", "bias"}, "a joint_angle sensor");
+        map.only({"name", "type", "joint", "gain", "bias", "resolution"}, "a joint_angle sensor");
         if (const Value* j = map.find("joint")) spec.joint = one_based(*j, "joint");
         break;
       case SensorKind::Strain:
       case SensorKind::PointAngle: {
         const bool strain = spec.kind == SensorKind::Strain;
-        if (strain) map.only({"name", "type", "link", "position", "half_thickness", "gain", "bias"}, "a strain sensor");
-        else map.only({"name", "type", "link", "position", "gain", "bias"}, "a point_angle sensor");
+        if (strain) map.only({"name", "type", "link", "position", "half_thickness", "gain", "bias", "resolution"}, "a strain sensor");
+        else map.only({"name", "type", "link", "position", "gain", "bias", "resolution"}, "a point_angle sensor");
         if (const Value* l = map.find("link")) spec.link = one_based(*l, "link");
         const Value& position = map.require("position", "distance from the hub along the link in m");
         spec.position = real(position);
@@ -1291,9 +1294,24 @@ std::vector<SensorSpec> Parser::sensors(const Value& v, const std::vector<LinkSp
         else if (!(spec.position > 0.0)) fail(position, "must be > 0 (the angle of the point at the axis is undefined)");
         break;
       }
+      case SensorKind::Deflection: {
+        map.only({"name", "type", "link", "position", "half_thickness", "calibration", "unit", "gain", "bias", "resolution"},
+                 "a deflection sensor");
+        if (const Value* l = map.find("link")) spec.link = one_based(*l, "link");
+        const double length = links[static_cast<std::size_t>(spec.link - 1)].length;
+        if (const Value* p = map.find("position")) {
+          spec.position = real(*p);
+          if (spec.position < 0.0 || !(spec.position < length))
+            fail(*p, "the gauge must lie on link " + std::to_string(spec.link) + ", 0 <= x < " + shown(std::to_string(length)) + " m");
+        }
+        spec.half_thickness = positive(map.require("half_thickness", "half the link thickness at the gauge in m"));
+        if (const Value* c = map.find("calibration")) spec.calibration = positive(*c);
+        if (const Value* u = map.find("unit")) spec.deflection_metres = choice<bool>(*u, {{"rad", false}, {"m", true}});
+        break;
+      }
       case SensorKind::TipAcceleration:
       case SensorKind::TipPosition:
-        map.only({"name", "type", "link", "gain", "bias"}, spec.kind == SensorKind::TipPosition ? "a tip_position sensor"
+        map.only({"name", "type", "link", "gain", "bias", "resolution"}, spec.kind == SensorKind::TipPosition ? "a tip_position sensor"
                                                                                : "a tip_acceleration sensor");
         if (const Value* l = map.find("link")) spec.link = one_based(*l, "link");
         break;

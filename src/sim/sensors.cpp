@@ -23,6 +23,13 @@ bool reads_acceleration(const std::vector<SensorSpec>& sensors) {
   return false;
 }
 
+double strain_deflection(const SensorSpec& s, double length, double curvature) {
+  // a static tip load bends the link as w = F x²(3ℓ − x)/(6EI): w(ℓ)/ℓ = ℓ w''(0)/3, so ℓ/(3h) rad per unit strain
+  const double c = s.calibration > 0.0 ? s.calibration : length / (3.0 * s.half_thickness);
+  const double angle = c * s.half_thickness * curvature;
+  return s.deflection_metres ? length * angle : angle;
+}
+
 double point_angle(const Plant& plant, int link, double x, const VecRef& q) {
   // the link's base frame: the same arm with this link's deflection removed (its own δ do not move its base)
   thread_local Eigen::VectorXd rigid;
@@ -41,7 +48,10 @@ void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, co
                   const VecRef& encoder_angle, const VecRef& qdd, double* out) {
   std::size_t c = 0;
   for (const SensorSpec& sen : sensors) {
-    auto put = [&](double value) { out[c++] = sen.gain * value + sen.bias; };
+    auto put = [&](double value) {
+      const double v = sen.gain * value + sen.bias;
+      out[c++] = sen.resolution > 0.0 ? sen.resolution * std::round(v / sen.resolution) : v;
+    };
     switch (sen.kind) {
       case SensorKind::JointAngle: put(encoder_angle(sen.joint - 1)); break;
       case SensorKind::Strain: put(0.0 - sen.half_thickness * plant.curvature(sen.link - 1, sen.position, q)); break;
@@ -53,6 +63,7 @@ void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, co
         break;
       }
       case SensorKind::PointAngle: put(point_angle(plant, sen.link - 1, sen.position, q)); break;
+      case SensorKind::Deflection: put(strain_deflection(sen, plant.basis(sen.link - 1).length(), plant.curvature(sen.link - 1, sen.position, q))); break;
     }
   }
 }

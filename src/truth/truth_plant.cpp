@@ -26,6 +26,7 @@
 #include "flexlink/io/run.hpp"
 #include "flexlink/parse.hpp"
 #include "flexlink/sim/input_signal.hpp"
+#include "flexlink/sim/sensors.hpp"
 #include "flexlink/truth/truth_two_link.hpp"
 #include "detail/format.hpp"
 #include "truth/detail/truth_damping.hpp"
@@ -88,6 +89,7 @@ double default_noise_std(SensorKind kind) {
     case SensorKind::TipAcceleration: return 0.02;
     case SensorKind::TipPosition: return 2e-4;
     case SensorKind::PointAngle: return 5e-4;
+    case SensorKind::Deflection: return 1e-4;
   }
   return 0.0;
 }
@@ -1105,7 +1107,7 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   // ---- sensors ----------------------------------------------------------------------------------------------
   std::vector<Channel> channels;
   for (const SensorSpec& sen : s.sensors) {
-    if ((sen.kind == SensorKind::Strain || sen.kind == SensorKind::PointAngle) && !(sen.position >= 0.0 && sen.position <= plant.length(sen.link - 1)))
+    if ((sen.kind == SensorKind::Strain || sen.kind == SensorKind::PointAngle || sen.kind == SensorKind::Deflection) && !(sen.position >= 0.0 && sen.position <= plant.length(sen.link - 1)))
       throw InputError("sensor '" + sen.name + "': position " + num(sen.position) + " outside the link");
     const int comps = sen.kind == SensorKind::TipPosition ? 2 : 1;
     for (int c = 0; c < comps; ++c) {
@@ -1117,7 +1119,7 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
       ch.gain = pick(fx.sensor_gain, 1.0);
       ch.bias = pick(fx.sensor_bias, 0.0);
       ch.noise = pick(fx.noise, fx.default_noise ? default_noise_std(sen.kind) : 0.0);
-      ch.step = pick(fx.quantisation, 0.0);
+      ch.step = pick(fx.quantisation, sen.resolution);  // the scenario's resolution unless an effect quantises
       channels.push_back(ch);
     }
   }
@@ -1315,6 +1317,10 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
           v = std::atan2(p.y(), p.x());
           break;
         }
+        case SensorKind::Deflection:
+          v = strain_deflection(*ch.sensor, plant.length(ch.sensor->link - 1),
+                                plant.curvature(ch.sensor->link - 1, ch.sensor->position, q));
+          break;
       }
       clean[c] = v;
       double m = ch.gain * v + ch.bias;

@@ -25,6 +25,11 @@ bool reads_acceleration(const std::vector<SensorSpec>& sensors);
 //! geometrically exact position.
 double point_angle(const Plant& plant, int link, double x, const VecRef& q);
 
+//! What a deflection sensor (SensorKind::Deflection) reads for the link's curvature w''(x) at its gauge: the strain
+//! h w'' times its calibration (rad per strain; ℓ/(3h) by default, the static cantilever's tip angle per base strain —
+//! Quanser's FLEXGAGE 106.04 rad/strain for ℓ = 0.202 m, h = 0.635 mm), in metres at the tip when asked.
+double strain_deflection(const SensorSpec& s, double length, double curvature);
+
 //! Every channel (sensor_columns() order) into `out` at state (q, q̇): a joint_angle sensor reads
 //! `encoder_angle(joint)` (the motor shaft's on a compliant joint, else the hub's), a tip_acceleration sensor
 //! uses `qdd` (the accelerations under the torque in force; ignored when reads_acceleration() is false).

@@ -50,7 +50,9 @@ enum class SensorKind {
   Strain,           ///< bending strain on the link's +y surface, ε = −h w''(x)
   TipAcceleration,  ///< absolute tip acceleration along the link normal at the tip (no gravity pick-up)
   TipPosition,      ///< tip position, columns NAME_x and NAME_y
-  PointAngle,       ///< angle atan2(y, x) of the point at `position` on a link seen from the base axis (a camera on a marker)
+  PointAngle,       ///< angle of the point at `position` on a link about its joint (a camera on a marker)
+  Deflection,       ///< the tip's deflection angle from a strain gauge at `position`: calibration · h w''(x) [rad]
+                    ///< (Quanser FLEXGAGE style), or the tip deflection ℓ · that [m] (`deflection_metres`)
 };
 
 struct SensorSpec {
@@ -62,6 +64,9 @@ struct SensorSpec {
   double half_thickness = 0.0;   //!< h [m] (Strain)
   double gain = 1.0;             //!< the sensor reads gain · value + bias (a calibration error)
   double bias = 0.0;             //!< [the sensor's unit]
+  double calibration = 0.0;      //!< Deflection: rad per unit strain (the static cantilever's ℓ/(3h) when 0)
+  bool deflection_metres = false;  //!< Deflection: the tip deflection [m] instead of its angle
+  double resolution = 0.0;       //!< readings rounded to a multiple of it (a logger's decimals, an ADC step); 0 = none
 };
 
 }  // namespace flexlink
