@@ -64,6 +64,18 @@ foreach(src ${diag_test_sources})
   gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS diag TIMEOUT 600)
 endforeach()
 
+# Tests on the real recordings of ../shared/data/real (label real): they skip, reported as skipped, where that folder
+# is absent.
+file(GLOB real_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/real/test_*.cpp)
+foreach(src ${real_test_sources})
+  get_filename_component(stem ${src} NAME_WE)
+  add_executable(${stem} ${src})
+  target_link_libraries(${stem} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
+  target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_options(${stem} PRIVATE -Wall -Wextra -Wpedantic)
+  gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS real SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endforeach()
+
 # Includes run downward only (README "Architecture"): a script over every #include line of include/, src/ and
 # apps/; the second test plants an upward include (model → io) and expects the script to name it.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)

@@ -6,6 +6,8 @@
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/nested_loop.hpp"
+#include "flexlink/control/rig_feedback.hpp"
+#include "flexlink/io/csv.hpp"
 #include "flexlink/control/nonlinear_regulator.hpp"
 #include "flexlink/control/state_feedback.hpp"
 #include "flexlink/control/tip_regulation.hpp"
@@ -166,6 +168,37 @@ std::unique_ptr<Controller> make_nested_loop(const ControllerSpec& spec, const P
   return std::make_unique<NestedLoop>(std::move(g));
 }
 
+// A rig's state feedback; its reference, when given, the recording's columns held from each sample (zero-order hold,
+// the first value before the recording, the last after it).
+std::unique_ptr<Controller> make_rig_feedback(const ControllerSpec& spec) {
+  RigFeedbackGains g;
+  for (const std::vector<double>& k : spec.rig_gains) g.K.emplace_back(k[0], k[1], k[2], k[3]);
+  g.deflection = spec.deflection_channels;
+  g.filter_frequency = spec.filter_frequency;
+  g.filter_damping = spec.filter_damping;
+  g.rate = spec.rate;
+  g.setpoint = spec.setpoint;
+  if (!spec.reference_file.empty()) {
+    const CsvTable table = read_csv(spec.reference_file);
+    const std::string origin = "controller 'rig_feedback': reference file '" + spec.reference_file + "'";
+    auto t = std::make_shared<const std::vector<double>>(table.column("t", origin));
+    if (t->empty()) throw InputError(origin + " has no rows");
+    std::vector<std::vector<double>> cols;
+    for (const std::string& c : spec.reference_columns) cols.push_back(table.column(c, origin));
+    auto values = std::make_shared<const std::vector<std::vector<double>>>(std::move(cols));
+    g.reference = [t, values](double time, Eigen::Ref<Eigen::VectorXd> th, Eigen::Ref<Eigen::VectorXd> thd, Eigen::Ref<Eigen::VectorXd> thdd) {
+      // the recording's own time: t − t_0 of the simulation is t of the file minus its first time
+      const double at = time + t->front();
+      const auto it = std::upper_bound(t->begin(), t->end(), at + 1e-9);
+      const std::size_t k = it == t->begin() ? 0 : static_cast<std::size_t>(it - t->begin()) - 1;
+      for (Eigen::Index j = 0; j < th.size(); ++j) th(j) = (*values)[static_cast<std::size_t>(j)][k];
+      thd.setZero();
+      thdd.setZero();
+    };
+  }
+  return std::make_unique<RigFeedback>(std::move(g));
+}
+
 std::unique_ptr<Controller> make_regulator(const ControllerSpec& spec, const Plant* plant) {
   if (!plant) throw InputError("controller 'nonlinear_regulator': π of (6.147) is solved on the arm's model (make_controller's plant)");
   NonlinearRegulatorGains g;
@@ -204,6 +237,7 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
     }
     case ControllerKind::NonlinearRegulator: return make_regulator(spec, plant);
     case ControllerKind::NestedLoop: return make_nested_loop(spec, plant);
+    case ControllerKind::RigFeedback: return make_rig_feedback(spec);
     case ControllerKind::TipRegulation: {
       TipRegulationGains g;
       g.tip = Eigen::Vector2d(spec.tip.at(0), spec.tip.at(1));

@@ -264,6 +264,8 @@ class Parser {
   ControllerSpec regulator(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states) const;
   ControllerSpec nested_loop(const Map& map, ControllerSpec spec, std::size_t joints, std::size_t states,
                              const std::vector<std::string>& channels) const;
+  ControllerSpec rig_feedback(const Map& map, ControllerSpec spec, std::size_t joints,
+                              const std::vector<std::string>& channels) const;
   ControllerSpec controller(const Value& v, std::size_t joints, std::size_t states,
                             const std::vector<std::string>& channels) const;
   //! A list of poles: numbers (real) or [re, im] (the pair re ± j im); `count` in all.
@@ -963,10 +965,11 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                            "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
                            "elbow", "fast_poles", "fast_damping", "fast_rate", "degree", "feedback", "masses", "profile",
                            "motor_step", "outer_every", "bandwidth", "damping", "coulomb", "coulomb_velocity", "coupling",
-                           "feedforward", "payload"});
+                           "feedforward", "payload", "gains_per_joint", "deflection", "filter"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
-                                                         "tip_regulation | two_time_scale | nonlinear_regulator | nested_loop"),
+                                                         "tip_regulation | two_time_scale | nonlinear_regulator | nested_loop | "
+                                                         "rig_feedback"),
                                      {{"joint_pd", ControllerKind::JointPd},
                                       {"state_feedback", ControllerKind::StateFeedback},
                                       {"inversion", ControllerKind::Inversion},
@@ -974,7 +977,8 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                                       {"tip_regulation", ControllerKind::TipRegulation},
                                       {"two_time_scale", ControllerKind::TwoTimeScale},
                                       {"nonlinear_regulator", ControllerKind::NonlinearRegulator},
-                                      {"nested_loop", ControllerKind::NestedLoop}});
+                                      {"nested_loop", ControllerKind::NestedLoop},
+                                      {"rig_feedback", ControllerKind::RigFeedback}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
@@ -991,6 +995,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
   }
   if (spec.kind == ControllerKind::NonlinearRegulator) return regulator(map, spec, joints, states);
   if (spec.kind == ControllerKind::NestedLoop) return nested_loop(map, spec, joints, states, channels);
+  if (spec.kind == ControllerKind::RigFeedback) return rig_feedback(map, spec, joints, channels);
   if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward ||
       spec.kind == ControllerKind::TwoTimeScale) {
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
@@ -1155,6 +1160,44 @@ ControllerSpec Parser::regulator(const Map& map, ControllerSpec spec, std::size_
       for (double w : spec.r_weight)
         if (!(w > 0.0)) fail(*rw, "the input weights must be > 0");
     }
+  }
+  return spec;
+}
+
+// rig_feedback (control/rig_feedback.hpp): a vendor's per-joint state feedback with filtered derivatives.
+ControllerSpec Parser::rig_feedback(const Map& map, ControllerSpec spec, std::size_t joints,
+                                    const std::vector<std::string>& channels) const {
+  map.only({"type", "gains_per_joint", "deflection", "filter", "rate", "setpoint", "reference"}, "a rig_feedback controller");
+  const std::string per_joint = "one per joint";
+  const Value& rate = map.require("rate", "the sampling rate in Hz (the rig's controller is digital)");
+  spec.rate = positive(rate);
+  const Value& g = map.require("gains_per_joint", "K per joint: [[K_theta, K_alpha, K_theta_rate, K_alpha_rate], ...] in the command's unit per rad, per rad/s");
+  for (const Value& item : items(g, joints, per_joint)) spec.rig_gains.push_back(reals(item, 4, "K on (theta, alpha, theta rate, alpha rate)", false));
+  if (const Value* d = map.find("deflection")) {
+    for (const Value& item : items(*d, joints, per_joint)) {
+      const std::string name = text(item);
+      if (!name.empty() && std::find(channels.begin(), channels.end(), name) == channels.end())
+        fail(item, "'" + shown(name) + "' is not a sensor channel of this scenario (sensors: " +
+                       (channels.empty() ? std::string("none") : join(channels, ", ")) + "); \"\" for none");
+      spec.deflection_channels.push_back(name);
+    }
+  }
+  if (const Value* f = map.find("filter")) {
+    const Map fm(*this, *f, {"frequency", "damping"});
+    if (const Value* x = fm.find("frequency")) spec.filter_frequency = positive(*x);
+    if (const Value* x = fm.find("damping")) spec.filter_damping = positive(*x);
+  }
+  if (const Value* r = map.find("reference")) {
+    if (map.find("setpoint")) fail(*r, "give either a setpoint or a reference, not both");
+    const Map rm(*this, *r, {"file", "column"});
+    const Value& file = rm.require("file", "the CSV (a recording) holding the reference, with a t column");
+    const std::string name = text(file);
+    const fs::path resolved = resolve(base_dir_, name);
+    std::error_code ec;
+    if (!fs::is_regular_file(resolved, ec)) fail(file, "no such file: '" + shown(name, 200) + "'");
+    spec.reference_file = resolved.string();
+    for (const Value& item : items(rm.require("column", "the reference column, " + per_joint), joints, per_joint))
+      spec.reference_columns.push_back(text(item));
   }
   return spec;
 }

@@ -54,7 +54,8 @@ struct TrajectorySpec {
 };
 
 enum class ControllerKind {
-  None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale, NonlinearRegulator, NestedLoop
+  None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale, NonlinearRegulator, NestedLoop,
+  RigFeedback
 };
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
@@ -121,6 +122,14 @@ struct ControllerSpec {
   double bandwidth = 100.0, damping = 0.8, coulomb = 0.0, coulomb_velocity = 0.01;
   bool coupling = true, feedforward = true;
   double payload = -1.0;                             //!< the tip mass the feedforward is tuned for (37) [kg]; < 0: the model's
+
+  // rig_feedback (control/rig_feedback.hpp): K per joint on (θ, α, θ̇, α̇), α's channels, the derivative filter,
+  // θ_ref from a recording's columns (or the setpoint)
+  std::vector<std::vector<double>> rig_gains;
+  std::vector<std::string> deflection_channels;
+  double filter_frequency = 40.0, filter_damping = 0.9;
+  std::string reference_file;                        //!< resolved path; empty: the setpoint
+  std::vector<std::string> reference_columns;        //!< one per joint
 };
 
 struct OutputSpec {
