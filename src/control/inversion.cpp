@@ -5,6 +5,7 @@
 
 #include "flexlink/error.hpp"
 #include "control/detail/gains.hpp"
+#include "control/detail/outputs.hpp"
 
 namespace flexlink {
 
@@ -27,20 +28,9 @@ void Inversion::reset(const Plant& plant) {
   kp_ = detail::per_joint(gains_.kp, n, who, "kp", false);
   kd_ = detail::per_joint(gains_.kd, n, who, "kd", false);
   setpoint_ = detail::per_joint(gains_.setpoint, n, who, "setpoint", true);
-  C_ = Eigen::MatrixXd::Zero(n, nq);
-  if (gains_.output == InversionOutput::Tip) {
-    if (n != 1) throw InputError(who + "the tip output is defined for one link (the tip angle θ + w(ℓ)/ℓ)");
-    const ModalBasis& b = model_->basis(0);
-    C_(0, 0) = 1.0;
-    C_.block(0, 1, 1, nq - 1) = b.shape(b.length()).transpose() / b.length();
-  } else {  // the encoder angles, linear in q: central differences are exact up to round-off
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(nq);
-    for (int i = 0; i < nq; ++i) {
-      e(i) = 1.0;
-      for (int j = 0; j < n; ++j) C_(j, i) = 0.5 * (model_->joint_angle(j, e) - model_->joint_angle(j, -e));
-      e(i) = 0.0;
-    }
-  }
+  if (gains_.output == InversionOutput::Tip && n != 1)
+    throw InputError(who + "the tip output is defined for one link (the tip angle θ + w(ℓ)/ℓ)");
+  C_ = gains_.output == InversionOutput::Tip ? detail::tip_output_matrix(*model_) : detail::encoder_output_matrix(*model_);
   G_ = Eigen::MatrixXd::Zero(nq, n);
   CG_ = Eigen::MatrixXd::Zero(n, n);
   lu_ = Eigen::PartialPivLU<Eigen::MatrixXd>(n);

@@ -10,6 +10,7 @@
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
 #include "control/detail/gains.hpp"
+#include "control/detail/outputs.hpp"
 
 namespace flexlink {
 namespace {
@@ -92,23 +93,7 @@ RegulatorReference::RegulatorReference(const Plant& model, Exosystem exo, Regula
   if (degree_ < 1 || degree_ > 8) throw InputError(who + "the degree of π must be in [1, 8], got " + std::to_string(degree_));
   if (nd < 1) throw InputError(who + "the arm has no deflection coordinates: nothing to regulate beyond the joints");
   // C of (6.143)
-  C_ = Eigen::MatrixXd::Zero(n, nq);
-  if (output == RegulatorOutput::Tip) {
-    int at = n;
-    for (int i = 0; i < n; ++i) {
-      const ModalBasis& b = model.basis(i);
-      C_(i, i) = 1.0;
-      C_.block(i, at, 1, b.size()) = b.shape(b.length()).transpose() / b.length();  // θ_i + w_i(ℓ_i)/ℓ_i
-      at += b.size();
-    }
-  } else {  // the encoder angles, linear in q
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(nq);
-    for (int i = 0; i < nq; ++i) {
-      e(i) = 1.0;
-      for (int j = 0; j < n; ++j) C_(j, i) = 0.5 * (model.joint_angle(j, e) - model.joint_angle(j, -e));
-      e(i) = 0.0;
-    }
-  }
+  C_ = output == RegulatorOutput::Tip ? detail::tip_output_matrix(model) : detail::encoder_output_matrix(model);
   if ((C_.leftCols(n) - Eigen::MatrixXd::Identity(n, n)).cwiseAbs().maxCoeff() > 1e-12)
     throw InputError(who + "the output's joint part C_θ is not the identity (y = θ + C δ of (6.143) expected)");
   Eigen::MatrixXd Td(nq, nd);  // ∂q/∂δ at fixed y: q = (y − C_δ δ, δ)
