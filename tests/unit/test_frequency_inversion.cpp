@@ -14,21 +14,12 @@
 #include "flexlink/traj/frequency_inversion.hpp"
 #include "flexlink/io/planner.hpp"
 #include "support/arms.hpp"
+#include "support/errors.hpp"
 
 using namespace flexlink;
 using cd = std::complex<double>;
 
 namespace {
-
-template <class F>
-std::string message(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 // Simulates the plan open loop from its initial state (or from rest) on the arm's plant; returns max |y − y_d| over the
 // window, y = θ + φ(ℓ)ᵀδ/ℓ from the simulated q (the linear tip angle (6.136)).
@@ -183,13 +174,13 @@ simulate: {duration: 4.0, integrator: cvode_adams, rtol: 1.0e-11, atol: 1.0e-13,
 
 // Bad input names the parameter; the collocated hub output has imaginary zeros: no bounded inverse.
 TEST(FrequencyInversion, BadInput) {
-  EXPECT_NE(message([] { smooth_rest_to_rest(0.0, 1.0); }).find("displacement"), std::string::npos);
-  EXPECT_NE(message([] { smooth_rest_to_rest(1.0, 0.0); }).find("duration"), std::string::npos);
-  EXPECT_NE(message([] { smooth_rest_to_rest(1.0, -1.0); }).find("duration"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { smooth_rest_to_rest(0.0, 1.0); }).find("displacement"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { smooth_rest_to_rest(1.0, 0.0); }).find("duration"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { smooth_rest_to_rest(1.0, -1.0); }).find("duration"), std::string::npos);
   const OneLinkPlant plant(test::deluca_panzer(3));
   InversionModel hub = tip_inversion_model(plant);
   hub.c.tail(3) = plant.basis(0).shape(0.0, 1).transpose();  // θ + φ'(0)ᵀδ: the joint angle
-  EXPECT_NE(message([&] { FrequencyInversionPlan(hub, smooth_rest_to_rest(1.0, 1.0)); }).find("imaginary axis"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { FrequencyInversionPlan(hub, smooth_rest_to_rest(1.0, 1.0)); }).find("imaginary axis"), std::string::npos);
   // a desired output that does not end at rest
-  EXPECT_NE(message([] { OutputTrajectory({{0.0, 1.0, Bernstein({1.0})}}); }).find("at rest"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { OutputTrajectory({{0.0, 1.0, Bernstein({1.0})}}); }).find("at rest"), std::string::npos);
 }

@@ -7,6 +7,7 @@
 #include "flexlink/modes/quadrature.hpp"
 #include "flexlink/traj/input_shaping.hpp"
 #include "support/arms.hpp"
+#include "support/errors.hpp"
 
 using namespace flexlink;
 
@@ -36,16 +37,6 @@ std::pair<double, double> duhamel(const TorquePlan& plan, const DampedMode& m, d
 double amplitude(const std::pair<double, double>& x, const DampedMode& m) {
   const double wd = m.omega * std::sqrt(1.0 - m.zeta * m.zeta);
   return std::hypot(x.first, (x.second + m.zeta * m.omega * x.first) / wd);
-}
-
-template <class F>
-std::string message(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 // Golden-section minimum of f on [a, b].
@@ -240,14 +231,14 @@ TEST(InputShaping, RigidDisplacementIsKept) {
 
 // Bad input is an InputError naming the parameter.
 TEST(InputShaping, BadInput) {
-  EXPECT_NE(message([] { RigidCommand(RigidCommandKind::BangBang, 1.0, 0.0, 1.0); }).find("displacement"), std::string::npos);
-  EXPECT_NE(message([] { RigidCommand(RigidCommandKind::BangBang, 1.0, 1.0, 0.0); }).find("duration"), std::string::npos);
-  EXPECT_NE(message([] { RigidCommand(RigidCommandKind::Trapezoid, 1.0, 1.0, -2.0); }).find("duration"), std::string::npos);
-  EXPECT_NE(message([] { ei_shaper({10.0, 0.0}, 1.5); }).find("tolerance"), std::string::npos);
-  EXPECT_NE(message([] { ei_shaper({10.0, 0.0}, 0.0); }).find("tolerance"), std::string::npos);
-  EXPECT_NE(message([] { zv_shaper({10.0, 1.0}); }).find("damping ratio"), std::string::npos);
-  EXPECT_NE(message([] { zvd_shaper({0.0, 0.0}); }).find("frequency"), std::string::npos);
-  EXPECT_NE(message([] { multi_mode_shaper(ShaperKind::ZV, {}); }).find("trajectory.modes"), std::string::npos);
-  EXPECT_NE(message([] { ei_shaper({10.0, 0.3}, 0.3); }).find("trajectory.tolerance"), std::string::npos);  // no EI there
-  EXPECT_NE(message([] { RigidCommand(RigidCommandKind::Trapezoid, 1.0, 1.0, 1.0, 0.6); }).find("ramp"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { RigidCommand(RigidCommandKind::BangBang, 1.0, 0.0, 1.0); }).find("displacement"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { RigidCommand(RigidCommandKind::BangBang, 1.0, 1.0, 0.0); }).find("duration"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { RigidCommand(RigidCommandKind::Trapezoid, 1.0, 1.0, -2.0); }).find("duration"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { ei_shaper({10.0, 0.0}, 1.5); }).find("tolerance"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { ei_shaper({10.0, 0.0}, 0.0); }).find("tolerance"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { zv_shaper({10.0, 1.0}); }).find("damping ratio"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { zvd_shaper({0.0, 0.0}); }).find("frequency"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { multi_mode_shaper(ShaperKind::ZV, {}); }).find("trajectory.modes"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { ei_shaper({10.0, 0.3}, 0.3); }).find("trajectory.tolerance"), std::string::npos);  // no EI there
+  EXPECT_NE(test::input_error_of([] { RigidCommand(RigidCommandKind::Trapezoid, 1.0, 1.0, 1.0, 0.6); }).find("ramp"), std::string::npos);
 }

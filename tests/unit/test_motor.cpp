@@ -10,6 +10,7 @@
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/sim/simulate.hpp"
 #include "support/arms.hpp"
+#include "support/errors.hpp"
 
 namespace flexlink {
 namespace {
@@ -136,12 +137,7 @@ TEST(Motor, ScenarioErrorsSayWhatAndWhere) {
      modes: {basis: unconstrained, count: 2}}
 )";
   const auto error = [&](const std::string& rest) {
-    try {
-      parse_scenario(links + rest, "t.yaml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::input_error_of([&] { parse_scenario(links + rest, "t.yaml"); });
   };
   EXPECT_NE(error("input: {type: step, amplitude: [1], quantity: voltage}\n").find("input.quantity: voltage needs a motor with command: voltage on joint 1"),
             std::string::npos);

@@ -16,20 +16,17 @@
 #include "flexlink/traj/wiener_feedforward.hpp"
 #include "support/feliu.hpp"
 #include "support/paths.hpp"
+#include "support/errors.hpp"
 
 namespace flexlink {
 namespace {
+
+using test::sci;
 
 constexpr double kLbIn = 0.112984829;  // N m per lb in
 constexpr double kTorqueConstant = 2.184 * kLbIn;  // K [N m/A], seed 002 sect. 6.2
 constexpr double kCurrentLimit = 4.12;             // [A]
 constexpr double kCoulomb = 0.132 * kTorqueConstant;  // C_F [N m] (C_F/K = 0.132 A)
-
-std::string sci(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", x);
-  return b;
-}
 
 ArmSpec arm_with_friction(double m2 = 0.121 * test::kPound) {
   ArmSpec a = test::feliu_arm(m2);
@@ -328,12 +325,7 @@ sensors:
   const SimulationResult rs = simulate(step);
   EXPECT_NEAR(rs.q()(rs.q().rows() - 1, 0), 0.1, 2e-3);
   const auto error = [&](const std::string& c) {
-    try {
-      parse_scenario(text + "controller: " + c + "\n", "t.yaml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::input_error_of([&] { parse_scenario(text + "controller: " + c + "\n", "t.yaml"); });
   };
   EXPECT_NE(error("{type: nested_loop, masses: [mid, tip]}").find("needs a profile"), std::string::npos);
   EXPECT_NE(error("{type: nested_loop, masses: [mid, camera], motor_step: 0.1}").find("controller.masses[1]: 'camera' is not a sensor channel"),
@@ -346,39 +338,31 @@ sensors:
 }
 
 TEST(NestedLoop, BadInputNamesTheLaw) {
-  const auto msg = [](auto f) {
-    try {
-      f();
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(msg([] { NestedLoop(NestedLoopGains{}); }).find("controller 'nested_loop': needs its references"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { NestedLoop(NestedLoopGains{}); }).find("controller 'nested_loop': needs its references"), std::string::npos);
   auto ref = references(1.0 / 0.003, 1.0, 0.1);
   NestedLoopGains g = gains(ref);
   g.masses = {"tip"};
   NestedLoop one(g);
   const OneLinkPlant plant(arm_with_friction());
-  EXPECT_NE(msg([&] { one.reset(plant); }).find("reads 1 mass channels for 2 masses"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { one.reset(plant); }).find("reads 1 mass channels for 2 masses"), std::string::npos);
   g = gains(ref);
   g.q_weight = Eigen::VectorXd::Ones(3);
   NestedLoop q(g);
-  EXPECT_NE(msg([&] { q.reset(plant); }).find("the LQ weights q need 4 values"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { q.reset(plant); }).find("the LQ weights q need 4 values"), std::string::npos);
   ArmSpec uniform = arm_with_friction();
   uniform.links[0].modes.basis = BasisKind::Unconstrained;
   uniform.links[0].linear_density = 0.1;
   uniform.links[0].point_masses.clear();
   const OneLinkPlant continuous(uniform);
   NestedLoop law(gains(ref));
-  EXPECT_NE(msg([&] { law.reset(continuous); }).find("needs a lumped-mass model"), std::string::npos);
-  EXPECT_NE(msg([&] { nested_loop_reference(continuous, quasi_parabolic_profile(0.2, 7.875, 8648.646), 100.0, 1.0); })
+  EXPECT_NE(test::input_error_of([&] { law.reset(continuous); }).find("needs a lumped-mass model"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { nested_loop_reference(continuous, quasi_parabolic_profile(0.2, 7.875, 8648.646), 100.0, 1.0); })
                 .find("nested loop: the references need a lumped-mass model"),
             std::string::npos);
   // a host refuses the law on a setup without the camera channels
   SimulationSetup s = setup(0.1);
   s.sensors.resize(1);
-  EXPECT_NE(msg([&] { simulate(plant, s, &law); }).find("controller 'nested_loop'"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { simulate(plant, s, &law); }).find("controller 'nested_loop'"), std::string::npos);
 }
 
 }  // namespace flexlink

@@ -17,27 +17,13 @@
 #include "flexlink/traj/frequency_inversion.hpp"
 #include "support/arms.hpp"
 #include "support/paths.hpp"
+#include "support/errors.hpp"
 
 namespace flexlink {
 namespace {
 
 using cd = std::complex<double>;
-
-std::string sci(double x) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.3e", x);
-  return b;
-}
-
-template <class F>
-std::string message(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::sci;
 
 // The periodic go-and-return version of a rest-to-rest tip move: the move at `start`, the way back half a period later.
 Exosystem go_and_return(const OutputTrajectory& move, double displacement, double start, double period, int harmonics,
@@ -303,12 +289,7 @@ TEST(NonlinearRegulator, ScenarioErrorsSayWhatAndWhere) {
      modes: {basis: unconstrained, count: 2, damping_ratio: 0.02}}
 )";
   const auto error = [&](const std::string& controller) {
-    try {
-      parse_scenario(arm + "controller: " + controller + "\n", "t.yaml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::input_error_of([&] { parse_scenario(arm + "controller: " + controller + "\n", "t.yaml"); });
   };
   const std::string ref = "reference: {type: fourier, period: 2, sin: [[0.1]]}";
   EXPECT_NE(error("{type: nonlinear_regulator, kp: [1], kd: [0.1]}").find("t.yaml:4:13: controller.reference: missing required key"), std::string::npos);
@@ -329,9 +310,9 @@ TEST(NonlinearRegulator, BadInputNamesTheLaw) {
   const OneLinkPlant plant(test::deluca_panzer(3));
   Eigen::MatrixXd a = Eigen::MatrixXd::Constant(1, 2, 0.1), b = a;
   const Exosystem two(1.0, Eigen::Vector2d::Zero(), a, b);
-  EXPECT_NE(message([&] { RegulatorReference(plant, two, RegulatorOutput::Tip); }).find("2 outputs for 1 joint"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { RegulatorReference(plant, two, RegulatorOutput::Tip); }).find("2 outputs for 1 joint"), std::string::npos);
   const Exosystem one(1.0, Eigen::VectorXd::Zero(1), Eigen::MatrixXd::Constant(1, 1, 0.1), Eigen::MatrixXd::Zero(1, 1));
-  EXPECT_NE(message([&] { RegulatorReference(plant, one, RegulatorOutput::Tip, 0); }).find("degree"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { RegulatorReference(plant, one, RegulatorOutput::Tip, 0); }).find("degree"), std::string::npos);
   // the joint output of the undamped link: its zeros are the clamped link's ±jω_c; a harmonic placed on ω_c is refused
   const OneLinkPlant pinned(test::deluca_panzer(3, BasisKind::Constrained));
   const Linearization lin = linearize(pinned, Eigen::VectorXd::Zero(4));
@@ -339,15 +320,15 @@ TEST(NonlinearRegulator, BadInputNamesTheLaw) {
   const double wc = std::sqrt(w2(0));
   const Exosystem resonant(2.0 * 3.14159265358979323846 / wc, Eigen::VectorXd::Zero(1), Eigen::MatrixXd::Constant(1, 1, 0.1),
                            Eigen::MatrixXd::Zero(1, 1));
-  EXPECT_NE(message([&] { RegulatorReference(pinned, resonant, RegulatorOutput::Joints); }).find("singular"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { RegulatorReference(pinned, resonant, RegulatorOutput::Joints); }).find("singular"), std::string::npos);
   (void)lin;
-  EXPECT_NE(message([&] { NonlinearRegulator(NonlinearRegulatorGains{}); }).find("controller 'nonlinear_regulator'"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { NonlinearRegulator(NonlinearRegulatorGains{}); }).find("controller 'nonlinear_regulator'"), std::string::npos);
   NonlinearRegulatorGains g;
   g.reference = std::make_shared<const RegulatorReference>(plant, one, RegulatorOutput::Tip);
   g.kp = {1.0, 2.0};
   g.kd = {0.1};
   NonlinearRegulator law(g);
-  EXPECT_NE(message([&] { law.reset(plant); }).find("kp has 2 values for 1 joint"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { law.reset(plant); }).find("kp has 2 values for 1 joint"), std::string::npos);
 }
 
 }  // namespace flexlink

@@ -9,6 +9,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/io/run.hpp"
 #include "flexlink/io/scenario.hpp"
+#include "support/errors.hpp"
 
 namespace flexlink {
 namespace {
@@ -72,12 +73,7 @@ controller: {type: rig_feedback, gains_per_joint: [[10.0, 20.0, 1.0, 0.0]], defl
 
 TEST(RigFeedback, ScenarioErrorsSayWhatAndWhere) {
   const auto error = [&](const std::string& c) {
-    try {
-      parse_scenario(kArm + "controller: " + c + "\n", "t.yaml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::input_error_of([&] { parse_scenario(kArm + "controller: " + c + "\n", "t.yaml"); });
   };
   EXPECT_NE(error("{type: rig_feedback, gains_per_joint: [[1, 0, 0, 0]]}").find("controller.rate: missing required key"), std::string::npos);
   EXPECT_NE(error("{type: rig_feedback, rate: 500, gains_per_joint: [[1, 0, 0]]}").find("controller.gains_per_joint[0]: expected 4 values"),

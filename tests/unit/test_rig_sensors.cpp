@@ -10,6 +10,7 @@
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/sim/sensors.hpp"
 #include "support/arms.hpp"
+#include "support/errors.hpp"
 
 namespace flexlink {
 
@@ -65,12 +66,7 @@ TEST(RigSensors, ScenarioErrorsSayWhatAndWhere) {
      modes: {basis: unconstrained, count: 2}}
 )";
   const auto error = [&](const std::string& rest) {
-    try {
-      parse_scenario(links + rest, "t.yaml");
-    } catch (const InputError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::input_error_of([&] { parse_scenario(links + rest, "t.yaml"); });
   };
   EXPECT_NE(error("sensors:\n  - {name: a, type: deflection}\n").find("sensors[0].half_thickness: missing required key"), std::string::npos);
   EXPECT_NE(error("sensors:\n  - {name: a, type: deflection, half_thickness: 0.001, unit: deg}\n").find("sensors[0].unit"), std::string::npos);

@@ -9,21 +9,12 @@
 #include "flexlink/modes/quadrature.hpp"
 #include "flexlink/traj/wiener_feedforward.hpp"
 #include "support/feliu.hpp"
+#include "support/errors.hpp"
 
 using namespace flexlink;
 using cd = std::complex<double>;
 
 namespace {
-
-template <class F>
-std::string message(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 WienerDesign feliu_design() {
   const OneLinkPlant plant(test::feliu_arm());
@@ -188,10 +179,10 @@ TEST(WienerFeedforward, MotorReferenceMakesTipFollowRealisableReference) {
 
 // Bad input names the parameter; the middle mass (zeros ±j√106.1) has no bounded Ĝ_n.
 TEST(WienerFeedforward, BadInput) {
-  EXPECT_NE(message([] { quasi_parabolic_profile(0.0, 1.0, 100.0); }).find("displacement"), std::string::npos);
-  EXPECT_NE(message([] { quasi_parabolic_profile(0.2, -1.0, 100.0); }).find("acceleration"), std::string::npos);
-  EXPECT_NE(message([] { quasi_parabolic_profile(0.2, 7875.0, 8648.646); }).find("acceleration"), std::string::npos);
-  EXPECT_NE(message([] { quasi_parabolic_profile(0.2, 1.0, 0.0); }).find("snap"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { quasi_parabolic_profile(0.0, 1.0, 100.0); }).find("displacement"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { quasi_parabolic_profile(0.2, -1.0, 100.0); }).find("acceleration"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { quasi_parabolic_profile(0.2, 7875.0, 8648.646); }).find("acceleration"), std::string::npos);
+  EXPECT_NE(test::input_error_of([] { quasi_parabolic_profile(0.2, 1.0, 0.0); }).find("snap"), std::string::npos);
   const OneLinkPlant plant(test::feliu_arm());
-  EXPECT_NE(message([&] { wiener_design(motor_angle_transfer(plant, 0.1524)); }).find("imaginary axis"), std::string::npos);
+  EXPECT_NE(test::input_error_of([&] { wiener_design(motor_angle_transfer(plant, 0.1524)); }).find("imaginary axis"), std::string::npos);
 }
