@@ -53,28 +53,25 @@ if(TARGET test_multilink)
   target_compile_options(test_multilink PRIVATE -UNDEBUG)
 endif()
 
-# Diagnosis tests (label diag): slower, kept out of the sanitizer pass.
-file(GLOB diag_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/diag/test_*.cpp)
-foreach(src ${diag_test_sources})
-  get_filename_component(stem ${src} NAME_WE)
-  add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
-  target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${stem} PRIVATE -Wall -Wextra -Wpedantic)
-  gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS diag TIMEOUT 600)
-endforeach()
+# A folder of GoogleTest sources outside the unit pass, one executable each, with its own label (and ctest properties).
+function(flexlink_add_labelled_tests folder label)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/test_*.cpp)
+  foreach(src ${sources})
+    get_filename_component(stem ${src} NAME_WE)
+    add_executable(${stem} ${src})
+    target_link_libraries(${stem} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
+    target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_options(${stem} PRIVATE -Wall -Wextra -Wpedantic)
+    gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label} ${ARGN})
+  endforeach()
+endfunction()
 
-# Tests on the real recordings of ../shared/data/real (label real): they skip, reported as skipped, where that folder
-# is absent.
-file(GLOB real_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/real/test_*.cpp)
-foreach(src ${real_test_sources})
-  get_filename_component(stem ${src} NAME_WE)
-  add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE flexlink::flexlink flexlink_test_paths GTest::gtest GTest::gtest_main)
-  target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_options(${stem} PRIVATE -Wall -Wextra -Wpedantic)
-  gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS real SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
-endforeach()
+# Diagnosis tests (label diag): slower, kept out of the sanitizer pass.
+flexlink_add_labelled_tests(diag diag TIMEOUT 600)
+
+# Tests on the real recordings of ../shared/data/real (label real): they skip, reported as skipped (gtest's
+# "[  SKIPPED ]", which gtest_discover_tests maps to a skip), where that folder is absent.
+flexlink_add_labelled_tests(real real)
 
 # Includes run downward only (README "Architecture"): a script over every #include line of include/, src/ and
 # apps/; the second test plants an upward include (model → io) and expects the script to name it.
