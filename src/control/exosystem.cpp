@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "flexlink/error.hpp"
+#include "control/detail/harmonics.hpp"
 #include "detail/format.hpp"
 
 namespace flexlink {
@@ -23,13 +24,10 @@ Exosystem::Exosystem(double period, Eigen::VectorXd offset, Eigen::MatrixXd cos_
 void Exosystem::value(double t, int k, Eigen::Ref<Eigen::VectorXd> y) const {
   if (k == 0) y = y0_;
   else y.setZero();
-  // cos, sin of mω₀t by rotation (one pair of trigonometric calls per evaluation)
-  const double c1 = std::cos(omega_ * t), s1 = std::sin(omega_ * t);
-  double c = 1.0, s = 0.0;
+  detail::HarmonicSweep h(omega_ * t);
   for (Eigen::Index m = 0; m < a_.rows(); ++m) {
-    const double cn = c * c1 - s * s1;
-    s = s * c1 + c * s1;
-    c = cn;
+    h.next();
+    const double c = h.c, s = h.s;
     const double w = (m + 1) * omega_;
     double p = 1.0;
     for (int j = 0; j < k; ++j) p *= w;

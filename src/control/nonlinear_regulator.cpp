@@ -10,6 +10,7 @@
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
 #include "control/detail/gains.hpp"
+#include "control/detail/harmonics.hpp"
 #include "control/detail/outputs.hpp"
 
 namespace flexlink {
@@ -22,13 +23,10 @@ void fourier_basis(double omega, double t, int K, Eigen::Ref<Eigen::RowVectorXd>
                    Eigen::Ref<Eigen::RowVectorXd> dde) {
   e(0) = 1.0;
   de(0) = dde(0) = 0.0;
-  const double c1 = std::cos(omega * t), s1 = std::sin(omega * t);
-  double c = 1.0, s = 0.0;
+  detail::HarmonicSweep h(omega * t);
   for (int m = 1; m <= K; ++m) {
-    const double cn = c * c1 - s * s1;
-    s = s * c1 + c * s1;
-    c = cn;
-    const double w = m * omega;
+    h.next();
+    const double c = h.c, s = h.s, w = m * omega;
     e(2 * m - 1) = c;
     e(2 * m) = s;
     de(2 * m - 1) = -w * s;
@@ -167,16 +165,14 @@ RegulatorReference::RegulatorReference(const Plant& model, Exosystem exo, Regula
 
 void RegulatorReference::deflection(double t, Eigen::Ref<Eigen::VectorXd> d, Eigen::Ref<Eigen::VectorXd> dd,
                                     Eigen::Ref<Eigen::VectorXd> ddd) const {
-  const double w0 = exo_.base_frequency(), c1 = std::cos(w0 * t), s1 = std::sin(w0 * t);
+  const double w0 = exo_.base_frequency();
   d = X_.col(0);
   dd.setZero();
   ddd.setZero();
-  double c = 1.0, s = 0.0;
+  detail::HarmonicSweep h(w0 * t);
   for (int m = 1; m <= K_; ++m) {
-    const double cn = c * c1 - s * s1;
-    s = s * c1 + c * s1;
-    c = cn;
-    const double w = m * w0;
+    h.next();
+    const double c = h.c, s = h.s, w = m * w0;
     d.noalias() += c * X_.col(2 * m - 1) + s * X_.col(2 * m);
     dd.noalias() += w * (c * X_.col(2 * m) - s * X_.col(2 * m - 1));
     ddd.noalias() -= (w * w) * (c * X_.col(2 * m - 1) + s * X_.col(2 * m));
