@@ -667,7 +667,8 @@ double MultilinkPlant::curvature(int link, double x, const VecRef& q) const {
   return phi.col(2).dot(q.segment(L.off, L.ne));
 }
 
-double MultilinkPlant::tip_normal_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+void MultilinkPlant::link_tip_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd,
+                                           Eigen::Vector2d& base, double& lx, double& ly) const {
   check_link(link);
   check_sizes(q);
   check_sizes(qd);
@@ -695,17 +696,33 @@ double MultilinkPlant::tip_normal_acceleration(int link, const VecRef& q, const 
       udd = -dd.dot(t) - ws_.gl.segment(L.off, L.ne).dot(qdd.segment(L.off, L.ne));
     }
     // tip acceleration relative to r_i, in link i's frame: α̈ S(ℓ + u, w) − α̇²(ℓ + u, w) + 2α̇ S(u̇, ẇ) + (ü, ẅ)
-    const double lx = -add * w - ad * ad * l - 2.0 * ad * wd + udd, ly = add * l - ad * ad * w + 2.0 * ad * ud + wdd;
-    const double c = ws_.ca(i), s = ws_.sa(i);
+    lx = -add * w - ad * ad * l - 2.0 * ad * wd + udd, ly = add * l - ad * ad * w + 2.0 * ad * ud + wdd;
     if (i == link) {
-      const double ax = c * acc.x() + s * acc.y() + lx, ay = -s * acc.x() + c * acc.y() + ly;
-      const double slope = ws_.wpe(i);
-      const double tx = stiff_ ? 1.0 - 0.5 * slope * slope : 1.0;  // tangent (1 + u', w'), u' = −½w'²
-      return (-slope * ax + tx * ay) / std::sqrt(tx * tx + slope * slope);
+      base = acc;
+      return;
     }
+    const double c = ws_.ca(i), s = ws_.sa(i);
     acc += Eigen::Vector2d(c * lx - s * ly, s * lx + c * ly);
   }
-  return 0.0;  // not reached
+}
+
+double MultilinkPlant::tip_normal_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+  Eigen::Vector2d acc;
+  double lx = 0.0, ly = 0.0;
+  link_tip_acceleration(link, q, qd, qdd, acc, lx, ly);
+  const double c = ws_.ca(link), s = ws_.sa(link);
+  const double ax = c * acc.x() + s * acc.y() + lx, ay = -s * acc.x() + c * acc.y() + ly;
+  const double slope = ws_.wpe(link);
+  const double tx = stiff_ ? 1.0 - 0.5 * slope * slope : 1.0;  // tangent (1 + u', w'), u' = −½w'²
+  return (-slope * ax + tx * ay) / std::sqrt(tx * tx + slope * slope);
+}
+
+Eigen::Vector2d MultilinkPlant::tip_acceleration(const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+  Eigen::Vector2d acc;
+  double lx = 0.0, ly = 0.0;
+  link_tip_acceleration(n_ - 1, q, qd, qdd, acc, lx, ly);
+  const double c = ws_.ca(n_ - 1), s = ws_.sa(n_ - 1);
+  return acc + Eigen::Vector2d(c * lx - s * ly, s * lx + c * ly);
 }
 
 // ---- dynamics ------------------------------------------------------------------------------------------

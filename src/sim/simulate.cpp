@@ -1,12 +1,5 @@
 #include "flexlink/sim/simulate.hpp"
 
-#include <cvode/cvode.h>
-#include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -19,23 +12,18 @@
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
+#include "sim/detail/contact_simulate.hpp"
+#include "sim/detail/sundials.hpp"
 
 namespace flexlink {
 namespace {
 
-// ---- RAII for the SUNDIALS objects (the cv_kpr.cpp recipe) ----------------------------------------
-struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
-struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
-struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
-struct NonlinSolDeleter { void operator()(SUNNonlinearSolver s) const { SUNNonlinSolFree(s); } };
-struct CvodeDeleter { void operator()(void* m) const { CVodeFree(&m); } };
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
-using NonlinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNNonlinearSolver>, NonlinSolDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+using detail::ContextPtr;
+using detail::CvodePtr;
+using detail::LinSolPtr;
+using detail::MatrixPtr;
+using detail::NonlinSolPtr;
+using detail::VectorPtr;
 
 // Everything the right-hand side needs; no allocation inside rhs().
 struct Integration {
@@ -328,6 +316,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   const SimulationOptions& opt = s.options;
   if (!(opt.duration > 0.0) || !(opt.output_rate > 0.0) || !(opt.rtol > 0.0) || !(opt.atol > 0.0))
     throw InputError("simulate: duration, output_rate, rtol and atol must be > 0");
+  if (s.contact.active()) return detail::simulate_contact(plant, s, controller);
 
   // ---- drive states (ActuatorSpec), then the initial state ---------------------------------------
   Integration in;

@@ -112,6 +112,9 @@ class MultilinkPlant final : public Plant {
   Eigen::Vector2d tip_position(const VecRef& q) const;
   //! α_n + w_n'(ℓ_n), the angle of the last link's tip frame (the payload's orientation).
   double tip_orientation(const VecRef& q) const;
+  //! p̈ of the last link's tip, R-frame sum of (6.56) differentiated twice (kinematic only): J_p q̈ + J̇_p q̇, so with
+  //! q̈ = 0 it is the velocity-product term J̇_p q̇ a tip constraint's Ȧq̇ needs.
+  Eigen::Vector2d tip_acceleration(const VecRef& q, const VecRef& qd, const VecRef& qdd) const;
   //! ṗ_i(x) = J_p(x) q̇ (6.59).
   Eigen::Vector2d point_velocity(int link, double x, const VecRef& q, const VecRef& qd) const;
   //! J_p = ∂p_i(x)/∂q (2 × nq: θ columns, then δ columns) = ∂r_i/∂q + S(p − r_i)a_iᵀ + R(α_i)e_y φ_i(x)ᵀE_i
@@ -255,6 +258,9 @@ class MultilinkPlant final : public Plant {
   //! a0: c(q, q̇) when a0 = 0, + g(q) when a0 = −g_0; `velocity` false takes q̇ = 0 (qd unused).
   void bias_forces(const VecRef& qd, bool velocity, const Eigen::Vector2d& a0, VecOut out) const;
   double coulomb(int joint, double rate) const;
+  //! p̈ of link `link`'s tip as r̈_link (`base`, world frame) plus (lx, ly) in link `link`'s frame.
+  void link_tip_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd, Eigen::Vector2d& base,
+                             double& lx, double& ly) const;
 };
 
 }  // namespace flexlink

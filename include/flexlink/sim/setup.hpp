@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "flexlink/model/surface.hpp"
+
 namespace flexlink {
 
 //! Initial state; every vector is optional and defaults to zeros of the right size.
@@ -69,4 +71,28 @@ struct SensorSpec {
   double resolution = 0.0;       //!< readings rounded to a multiple of it (a logger's decimals, an ADC step); 0 = none
 };
 
+//! How constrained motion is integrated (sim/simulate.hpp, "Contact").
+enum class ContactMethod {
+  Partitioned,  ///< the reduced ODE (9) in z = (q_r2, q_f) on CVODE, q_r1 = Ω(z) by Newton at every evaluation
+  Dae,          ///< the stabilised index-2 DAE (GGL) of (4) on IDA: (q, v, λ, μ) with Φ = 0 and A v = 0
+};
+
+//! A surface and whether the run starts with the tip on it.
+struct ContactSurface {
+  Surface surface;
+  bool in_contact = false;  //!< the tip starts on it (InputError with the gap when it is farther than `tolerance`)
+  int dependent = 0;        //!< the joint q_r1 (1-based) solved from Φ = 0 while on it; 0: the best-conditioned one
+  bool bilateral = false;   //!< the surface holds the tip both ways (a slot or rail): contact never breaks
+};
+
+//! The `contact` section: surfaces the tip may touch, make and break by root finding (Rocco-Book (3)-(10)).
+struct ContactSpec {
+  std::vector<ContactSurface> surfaces;  //!< empty: free motion only
+  ContactMethod method = ContactMethod::Partitioned;
+  double restitution = 0.0;     //!< Newton's impact law v_n⁺ = −e v_n⁻; 0 is plastic (the tip stays on)
+  double tolerance = 1e-6;      //!< [m] a tip starting `in_contact` this close is moved onto the surface
+  bool active() const { return !surfaces.empty(); }
+};
+
 }  // namespace flexlink
+

@@ -10,11 +10,20 @@
 /// zoh_discretisation() for each interval length h (SimulationOptions::method; SimulationStats::exact says which
 /// path ran).
 ///
+/// Contact (SimulationSetup::contact, Rocco-Book (3)-(10)): the tip moves freely until it reaches a surface (CVODE
+/// root finding on the gaps Φ_k), an impact law (plastic unless `restitution`) puts it on, and the constrained model
+/// runs — the reduced ODE (9) on CVODE with q_r1 solved from Φ = 0 by Newton, or the stabilised index-2 DAE on IDA,
+/// both restarted from consistent states (λ from (10), q̈ from (9)) — until a multiplier λ_k reaches zero (root
+/// finding again), where the tip leaves the surface. The table then ends with `contact` (surfaces touched), and per
+/// surface `lambdaK` (normal force [N], 0 when free) and `gapK` [m]. Contact runs need the multilink model and
+/// torque-driven joints (no drive states), and a controller that does not read the tip acceleration.
+///
 /// Sampling convention (DESIGN.md): the row at t_k holds the state at t_k, `tau` is the torque applied
 /// from t_k on, and sensors are read just before input sample k is applied (tip acceleration uses the
 /// torque in force on [t_{k−1}, t_k)).
 
 #include <string>
+#include <vector>
 
 #include "flexlink/control/controller.hpp"
 #include "flexlink/dynamics/linearize.hpp"
@@ -38,12 +47,22 @@ struct SimulationStats {
   std::string exact_blocker;  //!< why it did not apply ("" when it did)
 };
 
+//! A change of contact: the tip reached a surface (make) or its multiplier reached zero (break).
+struct ContactEvent {
+  double t = 0.0;             //!< [s], from the integrator's root finding
+  std::string surface;        //!< its name
+  bool make = true;           //!< true: contact made; false: broken
+  double normal_speed = 0.0;  //!< make: the tip's approach speed −n·ṗ before the impact [m/s]
+  bool stayed = true;         //!< make: the tip stayed on (plastic) rather than bouncing or pulling away at once
+};
+
 struct SimulationResult {
   CsvTable table;  //!< columns per DESIGN.md: t, theta…, dtheta…, delta…, ddelta…, tau…, tip_x, tip_y, sensors, energies
   SimulationStats stats;
   int joints = 0, dofs = 0;         //!< of the simulated plant
   std::size_t sensor_channels = 0;  //!< sensor columns (after tip_y)
   std::string controller;           //!< the controller's describe() after the run ("" open loop)
+  std::vector<ContactEvent> contact_events;  //!< makes and breaks, in time order (contact runs)
 
   //! The output times t_k (rows).
   Eigen::VectorXd t() const;
@@ -64,6 +83,7 @@ struct SimulationSetup {
   std::vector<SensorSpec> sensors;  //!< recorded channels (and what a controller may read)
   SimulationOptions options;        //!< duration, integrator, tolerances, output rate
   bool energy = false;              //!< add kinetic_energy and potential_energy columns
+  ContactSpec contact;              //!< surfaces the tip may touch (empty: free motion)
 };
 
 //! Simulates `plant` from `setup` under `controller` (nullptr: open loop), which is reset() first and then
