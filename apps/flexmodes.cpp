@@ -14,7 +14,8 @@
 
 static const char* kUsage =
     "usage: flexmodes SCENARIO.yaml [--transfer hub|tip|point:X | --shapes N [--link I] [--derivative D]\n"
-    "                 | --arm free|clamped | --bode hub|tip --from F0 --to F1 [--points N] | --fast-poles N]\n"
+    "                 | --arm free|clamped | --bode hub|tip --from F0 --to F1 [--points N] | --fast-poles N\n"
+    "                 | --contact]\n"
     "                 [-o OUT.csv]\n"
     "Without an option: CSV link,mode,omega_rad_s,freq_hz for every mode of every link's basis.\n"
     "--transfer OUT   poles, zeros and gain of the torque-to-OUT transfer function of a one-link arm\n"
@@ -31,6 +32,8 @@ static const char* kUsage =
     "                 response, OUT = hub or tip, at --points (default 400) log-spaced frequencies [Hz].\n"
     "--fast-poles N   theta1,...,re1,im1,... : the closed-loop poles of the fast subsystem (6.133) under the\n"
     "                 scenario's two_time_scale controller's fast gains, on an N-per-joint grid of joint angles.\n"
+    "--contact        mode,free_rad_s,contact_rad_s,free_hz,contact_hz: the fast frequencies (Rocco-Book (14)) at\n"
+    "                 the initial joint angles, free and with the tip on the surfaces marked in_contact.\n"
     "-o OUT.csv       write to a file (atomically) instead of stdout.\n"
     "Exit codes: 0 success, 1 failure while running, 2 bad input.\n";
 
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
   return flexlink::app::run(argc, argv, "flexmodes", kUsage, [](const std::vector<std::string>& args) {
     std::string scenario_path, transfer, bode, arm, out = "-";
     int shapes = 0, link = 1, derivative = 0, points = 400, fast = 0;
+    bool contact = false;
     double f0 = NAN, f1 = NAN;
     for (std::size_t i = 0; i < args.size(); ++i) {
       const std::string& a = args[i];
@@ -65,18 +69,23 @@ int main(int argc, char** argv) {
       else if (a == "--to") f1 = number_option(a, flexlink::app::option_value(args, i));
       else if (a == "--points") points = integer_option(a, flexlink::app::option_value(args, i));
       else if (a == "--fast-poles") fast = integer_option(a, flexlink::app::option_value(args, i));
+      else if (a == "--contact") contact = true;
       else if (a == "-o" || a == "--output") out = flexlink::app::option_value(args, i);
       else if (!a.empty() && a[0] == '-') throw flexlink::InputError("unknown option " + a + " (see --help)");
       else if (scenario_path.empty()) scenario_path = a;
       else throw flexlink::InputError("unexpected argument " + a);
     }
     if (scenario_path.empty()) throw flexlink::InputError("no scenario given (see --help)");
-    if (!transfer.empty() + (shapes != 0) + !bode.empty() + !arm.empty() + (fast != 0) > 1)
-      throw flexlink::InputError("--transfer, --shapes, --bode, --arm and --fast-poles are exclusive: give one");
+    if (!transfer.empty() + (shapes != 0) + !bode.empty() + !arm.empty() + (fast != 0) + contact > 1)
+      throw flexlink::InputError("--transfer, --shapes, --bode, --arm, --fast-poles and --contact are exclusive: give one");
     if (bode.empty() && (!std::isnan(f0) || !std::isnan(f1))) throw flexlink::InputError("--from/--to go with --bode");
     const flexlink::Scenario s = flexlink::load_scenario(scenario_path);
     const int n_links = static_cast<int>(s.arm.links.size());
 
+    if (contact) {
+      flexlink::write_csv(flexlink::contact_frequency_table(s), out);
+      return 0;
+    }
     if (fast != 0) {
       if (fast < 1 || fast > 1000) throw flexlink::InputError("--fast-poles: N must be in [1, 1000]");
       if (s.controller.kind != flexlink::ControllerKind::TwoTimeScale)

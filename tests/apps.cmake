@@ -93,6 +93,25 @@ flexlink_app_test(app.flexmodes.fast_poles_needs_the_law -DCMD=$<TARGET_FILE:fle
   "-DARGS=${SCENARIOS}/default.yaml|--fast-poles|3" -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON
   "-DSTDERR_REGEX=--fast-poles needs a scenario whose controller is of type two_time_scale")
 
+# Contact (issue #13): RALF on the wall writes the contact flag, the normal force and the gap, with a contact
+# sentence in the summary; flexmodes --contact lists the fast frequencies of (14) free and on the wall (the free
+# 288.1 and 326.6 rad/s are two of Rocco-Book's four); a tip that starts off a surface it is said to touch is
+# refused with the gap, and no CSV is written.
+flexlink_app_test(app.flexsim.ralf_wall_contact -DCMD=$<TARGET_FILE:flexsim>
+  "-DARGS=${SCENARIOS}/ralf_wall_contact.yaml|-o|-"
+  "-DSTDOUT_REGEX=^t,theta1,theta2,[^\n]*,tip_x,tip_y,contact,lambda1,gap1\n0,1\.766[^\n]*,1,1214\.[0-9]+,0\n"
+  "-DSTDERR_REGEX=Contact \\(partitioned ODE on CVODE\\): surface 1 'wall' \\(start on it\\), normal force [0-9.]+ to 1215 N; no make or break")
+flexlink_app_test(app.flexmodes.contact -DCMD=$<TARGET_FILE:flexmodes>
+  "-DARGS=${SCENARIOS}/ralf_wall_contact.yaml|--contact"
+  "-DSTDOUT_REGEX=^mode,free_rad_s,contact_rad_s,free_hz,contact_hz\n1,288\.1[0-9]*,255\.7[0-9]*,[^\n]*\n2,326\.5[0-9]*,317\.6")
+flexlink_app_test(app.flexmodes.contact_needs_a_surface -DCMD=$<TARGET_FILE:flexmodes>
+  "-DARGS=${SCENARIOS}/ralf_rocco_book.yaml|--contact" -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON
+  "-DSTDERR_REGEX=no contact surface with in_contact: true")
+flexlink_app_test(app.flexsim.contact_off_the_surface -DCMD=$<TARGET_FILE:flexsim>
+  "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/scenarios/contact_off_the_surface.yaml|-o|${APP_OUT}/contact_off.csv"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON -DMUST_NOT_EXIST=${APP_OUT}/contact_off.csv
+  "-DSTDERR_REGEX=contact.surfaces\\[0\\] 'wall': in_contact, but the tip starts 0.01 m behind it \\(gap -0.01 m")
+
 # flextraj (issue #5): the De Luca-Panzer plan at level 1.2 N m with its summary, and bad input.
 flexlink_app_test(app.flextraj.deluca_panzer -DCMD=$<TARGET_FILE:flextraj>
   "-DARGS=${SCENARIOS}/deluca_panzer_2008.yaml|-o|${APP_OUT}/dp_traj.csv" -DMUST_EXIST=${APP_OUT}/dp_traj.csv

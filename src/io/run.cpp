@@ -1,5 +1,6 @@
 #include "flexlink/io/run.hpp"
 
+#include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/io/make_controller.hpp"
@@ -15,7 +16,12 @@ void read_input_file(InputSpec& input) {
   for (const std::string& name : input.columns) input.samples.push_back(table.column(name, input.file));
 }
 
-SimulationResult simulate(const Scenario& scenario) { return simulate(*make_plant(scenario.arm), scenario); }
+std::unique_ptr<Plant> scenario_plant(const Scenario& scenario) {
+  if (scenario.contact.active()) return std::make_unique<MultilinkPlant>(scenario.arm);
+  return make_plant(scenario.arm);
+}
+
+SimulationResult simulate(const Scenario& scenario) { return simulate(*scenario_plant(scenario), scenario); }
 
 SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
   // A trajectory section becomes the feedforward input (and the controller's reference).
@@ -37,6 +43,7 @@ SimulationSetup simulation_setup(const Scenario& s) {
   setup.sensors = s.sensors;
   setup.options = s.simulate;
   setup.energy = s.output.energy;
+  setup.contact = s.contact;
   return setup;
 }
 

@@ -168,7 +168,7 @@ bool is_builtin_column(const std::string& column) {
   for (const char* name : fixed) {
     if (column == name) return true;
   }
-  static const char* const numbered[] = {"theta", "dtheta", "tau", "lambda"};
+  static const char* const numbered[] = {"theta", "dtheta", "tau", "lambda", "gap"};
   for (const char* prefix : numbered) {
     const std::string p = prefix;
     if (column.compare(0, p.size(), p) == 0 && digits_only(column, p.size(), column.size())) return true;
@@ -273,6 +273,7 @@ class Parser {
   std::vector<SensorSpec> sensors(const Value& v, const std::vector<LinkSpec>& links) const;
   SimulationOptions simulate(const Value& v, std::size_t joints, const std::vector<std::string>& channels) const;
   OutputSpec output(const Value& v, const InputSpec& input) const;
+  ContactSpec contact(const Value& v, std::size_t joints) const;
   TrajectorySpec trajectory(const Value& v, const std::vector<LinkSpec>& links) const;
 
   //! Reads `a` (a single value) or the product of `b` and `c`; one spelling only, never both.
@@ -1439,6 +1440,47 @@ OutputSpec Parser::output(const Value& v, const InputSpec& input) const {
   return spec;
 }
 
+ContactSpec Parser::contact(const Value& v, std::size_t joints) const {
+  const Map map(*this, v, {"surfaces", "method", "restitution", "tolerance"});
+  ContactSpec spec;
+  const Value& surfaces = map.require("surfaces", "a list of surfaces {name, point: [x, y], normal: [nx, ny]}");
+  const std::vector<Value> items = list(surfaces);
+  if (items.empty()) fail(surfaces, "expected at least one surface, got an empty list");
+  for (const Value& item : items) {
+    const Map m(*this, item, {"name", "point", "normal", "in_contact", "dependent", "bilateral"});
+    ContactSurface cs;
+    cs.surface.name = m.find("name") ? text(*m.find("name")) : "surface" + std::to_string(spec.surfaces.size() + 1);
+    const Value& point = m.require("point", "[x, y] in m, a point of the surface");
+    const std::vector<double> p = reals(point, 2, "[x, y] in m", false);
+    cs.surface.point = Eigen::Vector2d(p[0], p[1]);
+    const Value& normal = m.require("normal", "[nx, ny], towards the side the tip moves freely in");
+    const std::vector<double> nv = reals(normal, 2, "[nx, ny]", false);
+    cs.surface.normal = Eigen::Vector2d(nv[0], nv[1]);
+    if (!(cs.surface.normal.norm() > 0.0)) fail(normal, "must not be the zero vector");
+    if (const Value* x = m.find("in_contact")) cs.in_contact = boolean(*x);
+    if (const Value* x = m.find("bilateral")) cs.bilateral = boolean(*x);
+    if (const Value* x = m.find("dependent")) {
+      const long j = integer(*x);
+      if (j < 1 || j > static_cast<long>(joints))
+        fail(*x, "joint " + std::to_string(j) + " out of range 1.." + std::to_string(joints));
+      cs.dependent = static_cast<int>(j);
+    }
+    for (const ContactSurface& other : spec.surfaces)
+      if (other.surface.name == cs.surface.name) fail(item, "surface name '" + shown(cs.surface.name) + "' given twice");
+    spec.surfaces.push_back(cs);
+  }
+  if (spec.surfaces.size() > joints) fail(surfaces, std::to_string(spec.surfaces.size()) + " surfaces, more than the " +
+                                                        std::to_string(joints) + " joints (the tip can be on m <= n at once)");
+  if (const Value* x = map.find("method"))
+    spec.method = choice<ContactMethod>(*x, {{"partitioned", ContactMethod::Partitioned}, {"dae", ContactMethod::Dae}});
+  if (const Value* x = map.find("restitution")) {
+    spec.restitution = nonnegative(*x);
+    if (spec.restitution > 1.0) fail(*x, "must be in [0, 1] (0 plastic, 1 elastic), got " + shown(x->node.Scalar()));
+  }
+  if (const Value* x = map.find("tolerance")) spec.tolerance = positive(*x);
+  return spec;
+}
+
 Scenario Parser::parse(const std::string& text_in) {
   std::vector<YAML::Node> documents;
   try {
@@ -1461,8 +1503,7 @@ Scenario Parser::parse(const std::string& text_in) {
   }
   const Map top(*this, root,
                 {"name", "gravity", "dynamics", "links", "payload", "joints", "initial", "input", "controller", "trajectory",
-                 "sensors", "simulate", "output"},
-                {{"contact", "contact simulation is not available in this version of flexlink"}});
+                 "sensors", "simulate", "output", "contact"});
 
   Scenario s;
   if (const Value* name = top.find("name")) {
@@ -1522,6 +1563,7 @@ Scenario Parser::parse(const std::string& text_in) {
     s.controller.reference_from.resize(n, 0.0);
   }
   if (const Value* x = top.find("output")) s.output = output(*x, s.input);
+  if (const Value* x = top.find("contact")) s.contact = contact(*x, n);
   return s;
 }
 

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <algorithm>
 #include <sstream>
 
 #include "flexlink/control/joint_pd.hpp"
@@ -11,6 +12,48 @@ std::string fmt(double v) {
   std::ostringstream o;
   o.precision(4);
   o << v;
+  return o.str();
+}
+}  // namespace
+
+namespace {
+// Contact: the method, each surface's start and reach, the makes and breaks, the force range.
+std::string contact_summary(const Plant& plant, const Scenario& s, const SimulationResult& r) {
+  std::ostringstream o;
+  o.precision(4);
+  o << "Contact (" << (s.contact.method == ContactMethod::Dae ? "index-2 DAE on IDA" : "partitioned ODE on CVODE") << "):";
+  double reach = 0.0;
+  for (int i = 0; i < plant.joints(); ++i) reach += plant.basis(i).length();
+  const CsvTable& t = r.table;
+  for (std::size_t k = 0; k < s.contact.surfaces.size(); ++k) {
+    const ContactSurface& c = s.contact.surfaces[k];
+    const Eigen::Vector2d nn = c.surface.normal.normalized();
+    const double distance = std::abs(nn.dot(c.surface.point));  // of the joint-1 axis from the line
+    o << (k ? ";" : "") << " surface " << k + 1 << " '" << c.surface.name << "'" << (c.in_contact ? " (start on it)" : "");
+    if (distance > reach)
+      o << " NOTE: it is " << distance << " m from joint 1, beyond the arm's reach of " << reach
+        << " m (straight links): the tip can never touch it";
+    const std::vector<double>& lam = t.column("lambda" + std::to_string(k + 1));
+    if (!lam.empty()) {
+      const auto [lo, hi] = std::minmax_element(lam.begin(), lam.end());
+      o << ", normal force " << *lo << " to " << *hi << " N";
+    }
+  }
+  if (r.contact_events.empty()) {
+    o << "; no make or break";
+  } else {
+    o << "; events:";
+    for (std::size_t i = 0; i < r.contact_events.size(); ++i) {
+      const ContactEvent& e = r.contact_events[i];
+      o << (i ? "," : "") << " " << (e.make ? "make" : "break") << " on '" << e.surface << "' at t = " << e.t << " s";
+      if (e.make) o << " (" << e.normal_speed << " m/s" << (e.stayed ? "" : ", left at once") << ")";
+      if (i == 9 && r.contact_events.size() > 10) {
+        o << " and " << r.contact_events.size() - 10 << " more";
+        break;
+      }
+    }
+  }
+  o << ".";
   return o.str();
 }
 }  // namespace
@@ -112,6 +155,7 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
     if (!out.empty()) o << " written to " << out;
   }
   o << ".";
+  if (s.contact.active()) o << " " << contact_summary(plant, s, r);
   return o.str();
 }
 

@@ -1,9 +1,11 @@
 #include "flexlink/io/tables.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "flexlink/dynamics/coordinate_partition.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/modes/beam_modes.hpp"
@@ -23,6 +25,32 @@ CsvTable frequency_table(const ArmSpec& arm) {
       t.columns[2].push_back(basis->omega(j));
       t.columns[3].push_back(basis->omega(j) / (2.0 * M_PI));
     }
+  }
+  return t;
+}
+
+CsvTable contact_frequency_table(const Scenario& s) {
+  std::vector<Surface> on;
+  std::vector<int> dependent;
+  for (const ContactSurface& c : s.contact.surfaces)
+    if (c.in_contact) on.push_back(c.surface), dependent.push_back(c.dependent - 1);
+  if (on.empty()) throw InputError("--contact: the scenario has no contact surface with in_contact: true");
+  const MultilinkPlant plant(s.arm);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.dofs());
+  for (int j = 0; j < plant.joints() && j < static_cast<int>(s.initial.theta.size()); ++j) q(j) = s.initial.theta[j];
+  const TipConstraint con(plant, on);
+  if (std::find(dependent.begin(), dependent.end(), -1) != dependent.end()) dependent = CoordinatePartition::choose_dependent(con, q);
+  const CoordinatePartition part(con, dependent);
+  const Eigen::VectorXd wf = fast_frequencies(plant, q), wc = part.fast_frequencies(q);
+  CsvTable t;
+  t.names = {"mode", "free_rad_s", "contact_rad_s", "free_hz", "contact_hz"};
+  t.columns.assign(5, {});
+  for (Eigen::Index i = 0; i < wf.size(); ++i) {
+    t.columns[0].push_back(static_cast<double>(i + 1));
+    t.columns[1].push_back(wf(i));
+    t.columns[2].push_back(wc(i));
+    t.columns[3].push_back(wf(i) / (2.0 * M_PI));
+    t.columns[4].push_back(wc(i) / (2.0 * M_PI));
   }
   return t;
 }

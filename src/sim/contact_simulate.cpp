@@ -11,6 +11,7 @@
 #include "flexlink/dynamics/coordinate_partition.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
+#include "detail/format.hpp"
 #include "sim/detail/sundials.hpp"
 
 namespace flexlink::detail {
@@ -478,11 +479,12 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
       const std::string who = "contact.surfaces[" + std::to_string(k) + "] '" + r.surf[k].name + "': ";
       if (s.contact.surfaces[static_cast<std::size_t>(k)].in_contact) {
         if (std::abs(g) > s.contact.tolerance)
-          throw InputError(who + "in_contact, but the tip starts " + std::to_string(g) + " m from it (gap; tolerance " +
-                           std::to_string(s.contact.tolerance) + " m)");
+          throw InputError(who + "in_contact, but the tip starts " + num(std::abs(g)) + " m " +
+                           (g > 0.0 ? "in front of" : "behind") + " it (gap " + num(g) + " m, tolerance " +
+                           num(s.contact.tolerance) + " m)");
         r.on[k] = 1;
       } else if (g < -s.contact.tolerance) {
-        throw InputError(who + "the tip starts " + std::to_string(-g) + " m behind it (gap " + std::to_string(g) + " m)");
+        throw InputError(who + "the tip starts " + num(-g) + " m behind it (gap " + num(g) + " m)");
       }
     }
   }

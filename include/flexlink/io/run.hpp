@@ -4,6 +4,7 @@
 /// torque the feedforward, its hub angle the controller's reference), its controller section made into a
 /// Controller, its input file read, and sim/simulate.hpp driven with them.
 
+#include <memory>
 #include <string>
 
 #include "flexlink/io/scenario.hpp"
@@ -23,7 +24,11 @@ SimulationSetup simulation_setup(const Scenario& scenario);
 //! the plant carries its own).
 SimulationResult simulate(const Plant& plant, const Scenario& scenario);
 
-//! Builds the plant from `scenario.arm` and simulates it.
+//! The plant a run of the scenario needs: make_plant(arm), or the multilink model when the scenario has contact
+//! (the tip kinematics of constraints are the multilink model's, also for one link).
+std::unique_ptr<Plant> scenario_plant(const Scenario& scenario);
+
+//! Builds the plant with scenario_plant() and simulates it.
 SimulationResult simulate(const Scenario& scenario);
 
 //! One paragraph saying what was simulated: the arm and its modes, input, controller, integrator and

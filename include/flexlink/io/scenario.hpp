@@ -148,6 +148,7 @@ struct Scenario {
   std::vector<SensorSpec> sensors;
   SimulationOptions simulate;
   OutputSpec output;
+  ContactSpec contact;  //!< `contact`: surfaces the tip may touch (README "Contact")
 };
 
 //! Loads and validates a scenario file; throws InputError "FILE:LINE:COL: KEY: what is wrong".

@@ -6,6 +6,7 @@
 
 #include "flexlink/dynamics/transfer.hpp"
 #include "flexlink/io/csv.hpp"
+#include "flexlink/io/scenario.hpp"
 #include "flexlink/model/arm.hpp"
 #include "flexlink/dynamics/plant.hpp"
 #include "flexlink/modes/modal_basis.hpp"
@@ -22,6 +23,11 @@ CsvTable frequency_table(const ArmSpec& arm);
 //! with the gravity stiffness K + ∂g/∂q of (6.99) (natural_frequencies_squared()), and with the joints free the
 //! n pendulum modes are listed too (all dofs rows, ascending; an unstable one has ω = −√|ω²|).
 CsvTable arm_frequency_table(const Plant& plant, const Eigen::VectorXd& q, bool joints_clamped);
+
+//! `mode,free_rad_s,contact_rad_s,free_hz,contact_hz`: the fast frequencies of Rocco-Book (14) at the scenario's
+//! initial joint angles (q_f = 0), free (√eig(K H_ff)) and with the tip on the surfaces the scenario starts on
+//! (√eig(K H_cff), coordinate_partition.hpp). InputError when the scenario has no surface marked in_contact.
+CsvTable contact_frequency_table(const Scenario& scenario);
 
 //! `x,phi1,phi2,…` sampled at `points` ≥ 2 equally spaced positions on [0, ℓ] (d-th derivative).
 CsvTable shape_table(const ModalBasis& basis, int points, int derivative = 0);

@@ -1,4 +1,4 @@
-# expect: contact 11
+# expect: contact.force_setpoint 11
 name: deluca_panzer_2008
 links:
   - length: 0.7
@@ -8,4 +8,4 @@ links:
     modes: {basis: unconstrained, count: 3, damping_ratio: [0.01, 0.01, 0.01]}
 payload: {mass: 0.117, inertia: 0.0}
 simulate: {duration: 2.0, integrator: cvode_bdf, rtol: 1.0e-8, atol: 1.0e-10, output_rate: 1000}
-contact: {surface: wall, force_setpoint: 50.0}
+contact: {surfaces: [{point: [0.7, 0.0], normal: [-1.0, 0.0]}], force_setpoint: 50.0}
