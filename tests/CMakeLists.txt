@@ -4,7 +4,7 @@ include(GoogleTest)
 # Unit tests that take minutes under AddressSanitizer (long nonlinear reference simulations): labelled
 # `unit_slow` (ctest -L takes a regular expression: -L unit still selects them), run in the main pass, left
 # out of the sanitizer pass (ctest -L unit -LE slow). One label: gtest_discover_tests flattens a list.
-set(FLEXLINK_SLOW_UNIT_TESTS test_truth_two_link test_geometric_stiffening)
+set(FLEXLINK_SLOW_UNIT_TESTS test_truth_two_link test_geometric_stiffening test_force_position)
 
 # The source tree's location, in one small object (support/paths.hpp): the test sources carry no absolute path,
 # so ccache reuses their objects between clones.

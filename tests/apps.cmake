@@ -112,6 +112,12 @@ flexlink_app_test(app.flexsim.contact_off_the_surface -DCMD=$<TARGET_FILE:flexsi
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON -DMUST_NOT_EXIST=${APP_OUT}/contact_off.csv
   "-DSTDERR_REGEX=contact.surfaces\\[0\\] 'wall': in_contact, but the tip starts 0.01 m behind it \\(gap -0.01 m")
 
+# Rocco-Book's force step (Fig. 5) from the scenario: the controller in the summary, the force range from the rest
+# force 36.55 N (with the inverse response below it, to 36.27 N) to the 50 N set point and its overshoot.
+flexlink_app_test(app.flexsim.ralf_force_step -DCMD=$<TARGET_FILE:flexsim>
+  "-DARGS=${SCENARIOS}/ralf_force_step.yaml|-o|${APP_OUT}/ralf_force_step_check.csv" -DMUST_EXIST=${APP_OUT}/ralf_force_step_check.csv
+  "-DSTDERR_REGEX=controller: force/position \\(Rocco-Book; position loops 30 rad/s, damping 0.6; force loop K_I 30 to 50 N; fast control on, sampled at 5000 Hz\\).*normal force 36.2[0-9]* to 51.2[0-9]* N; no make or break")
+
 # flextraj (issue #5): the De Luca-Panzer plan at level 1.2 N m with its summary, and bad input.
 flexlink_app_test(app.flextraj.deluca_panzer -DCMD=$<TARGET_FILE:flextraj>
   "-DARGS=${SCENARIOS}/deluca_panzer_2008.yaml|-o|${APP_OUT}/dp_traj.csv" -DMUST_EXIST=${APP_OUT}/dp_traj.csv

@@ -7,7 +7,8 @@
 
 namespace flexlink {
 
-void check_controller(const Controller& c, const std::vector<std::string>& measured_channels, bool full_state_available) {
+void check_controller(const Controller& c, const std::vector<std::string>& measured_channels, bool full_state_available,
+                      int contact_surfaces) {
   const std::string who = "controller '" + c.name() + "': ";
   const double rate = c.rate();
   if (!std::isfinite(rate) || rate < 0.0)
@@ -15,6 +16,8 @@ void check_controller(const Controller& c, const std::vector<std::string>& measu
   const ControllerReads r = c.reads();
   if (r.full_state && !full_state_available)
     throw InputError(who + "reads the full model state, which this arm does not measure");
+  if (r.contact_forces && contact_surfaces <= 0)
+    throw InputError(who + "reads contact forces, but there is no contact surface (add a contact section)");
   for (const std::string& s : r.sensors)
     if (std::find(measured_channels.begin(), measured_channels.end(), s) == measured_channels.end()) {
       std::string list;

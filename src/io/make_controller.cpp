@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "flexlink/control/force_position.hpp"
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/nested_loop.hpp"
@@ -199,6 +200,26 @@ std::unique_ptr<Controller> make_rig_feedback(const ControllerSpec& spec) {
   return std::make_unique<RigFeedback>(std::move(g));
 }
 
+std::unique_ptr<Controller> make_force_position(const ControllerSpec& spec) {
+  ForcePositionGains g;
+  g.kp = spec.kp;
+  g.kd = spec.kd;
+  g.position_bandwidth = spec.bandwidth;
+  g.position_damping = spec.damping;
+  g.setpoint = spec.setpoint;
+  g.surfaces = spec.force_surfaces;
+  g.force_setpoint = spec.force_setpoint;
+  g.force_gain = spec.force_gain;
+  g.force_start = spec.force_start;
+  g.fast = spec.fast_control;
+  g.fast_damping = spec.fast_damping;
+  g.filter_frequency = spec.fast_filter;
+  g.design_in_contact = !spec.fast_design_free;
+  g.chord_angles = spec.chord_angles;
+  g.rate = spec.rate;
+  return std::make_unique<ForcePosition>(std::move(g));
+}
+
 std::unique_ptr<Controller> make_regulator(const ControllerSpec& spec, const Plant* plant) {
   if (!plant) throw InputError("controller 'nonlinear_regulator': π of (6.147) is solved on the arm's model (make_controller's plant)");
   NonlinearRegulatorGains g;
@@ -238,6 +259,7 @@ std::unique_ptr<Controller> make_controller(const ControllerSpec& spec, const st
     case ControllerKind::NonlinearRegulator: return make_regulator(spec, plant);
     case ControllerKind::NestedLoop: return make_nested_loop(spec, plant);
     case ControllerKind::RigFeedback: return make_rig_feedback(spec);
+    case ControllerKind::ForcePosition: return make_force_position(spec);
     case ControllerKind::TipRegulation: {
       TipRegulationGains g;
       g.tip = Eigen::Vector2d(spec.tip.at(0), spec.tip.at(1));

@@ -966,11 +966,12 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                            "poles", "pure_damping", "decentralised", "observer", "reference", "output", "gains", "tip",
                            "elbow", "fast_poles", "fast_damping", "fast_rate", "degree", "feedback", "masses", "profile",
                            "motor_step", "outer_every", "bandwidth", "damping", "coulomb", "coulomb_velocity", "coupling",
-                           "feedforward", "payload", "gains_per_joint", "deflection", "filter"});
+                           "feedforward", "payload", "gains_per_joint", "deflection", "filter", "force", "force_gain",
+                           "force_start", "fast", "fast_filter", "fast_design", "position_feedback"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
                                                          "tip_regulation | two_time_scale | nonlinear_regulator | nested_loop | "
-                                                         "rig_feedback"),
+                                                         "rig_feedback | force_position"),
                                      {{"joint_pd", ControllerKind::JointPd},
                                       {"state_feedback", ControllerKind::StateFeedback},
                                       {"inversion", ControllerKind::Inversion},
@@ -979,7 +980,8 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                                       {"two_time_scale", ControllerKind::TwoTimeScale},
                                       {"nonlinear_regulator", ControllerKind::NonlinearRegulator},
                                       {"nested_loop", ControllerKind::NestedLoop},
-                                      {"rig_feedback", ControllerKind::RigFeedback}});
+                                      {"rig_feedback", ControllerKind::RigFeedback},
+                                      {"force_position", ControllerKind::ForcePosition}});
   const std::string per_joint = "one per joint";
   spec.setpoint.assign(joints, 0.0);
   if (const Value* x = map.find("setpoint")) spec.setpoint = reals(*x, joints, per_joint, false);
@@ -997,6 +999,34 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
   if (spec.kind == ControllerKind::NonlinearRegulator) return regulator(map, spec, joints, states);
   if (spec.kind == ControllerKind::NestedLoop) return nested_loop(map, spec, joints, states, channels);
   if (spec.kind == ControllerKind::RigFeedback) return rig_feedback(map, spec, joints, channels);
+  if (spec.kind == ControllerKind::ForcePosition) {
+    // Rocco-Book's force/position control (control/force_position.hpp); its surfaces are the contact section's
+    map.only({"type", "kp", "kd", "bandwidth", "damping", "setpoint", "force", "force_gain", "force_start", "fast",
+              "fast_damping", "fast_filter", "fast_design", "position_feedback", "rate"},
+             "a force_position controller");
+    spec.rate = positive(map.require("rate", "the sampling rate in Hz (the law reads the contact force)"));
+    spec.setpoint = reals(map.require("setpoint", "q^M [rad] on the surfaces (Rocco-Book (18)), " + per_joint), joints,
+                          per_joint, false);
+    spec.kp.clear(), spec.kd.clear();
+    if (const Value* x = map.find("kp")) spec.kp = reals(*x, joints, per_joint, true);
+    if (const Value* x = map.find("kd")) spec.kd = reals(*x, joints, per_joint, true);
+    spec.bandwidth = 30.0, spec.damping = 0.6, spec.fast_damping = 0.6;
+    if (const Value* x = map.find("bandwidth")) spec.bandwidth = positive(*x);
+    if (const Value* x = map.find("damping")) spec.damping = positive(*x);
+    if (const Value* x = map.find("force")) spec.force_setpoint = reals(*x, x->node.IsSequence() ? x->node.size() : 1, "one per contact surface [N]", false);
+    if (const Value* x = map.find("force_gain")) spec.force_gain = nonnegative(*x);
+    if (const Value* x = map.find("force_start")) spec.force_start = nonnegative(*x);
+    if (const Value* x = map.find("fast")) spec.fast_control = boolean(*x);
+    if (const Value* x = map.find("fast_damping")) {
+      spec.fast_damping = positive(*x);
+      if (!(spec.fast_damping < 1.0)) fail(*x, "must be in (0, 1), got " + shown(x->node.Scalar()));
+    }
+    if (const Value* x = map.find("fast_filter")) spec.fast_filter = positive(*x);
+    if (const Value* x = map.find("fast_design")) spec.fast_design_free = choice<bool>(*x, {{"contact", false}, {"free", true}});
+    if (const Value* x = map.find("position_feedback"))
+      spec.chord_angles = choice<bool>(*x, {{"encoders", false}, {"chord_angles", true}});
+    return spec;
+  }
   if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward ||
       spec.kind == ControllerKind::TwoTimeScale) {
     const bool ff = spec.kind == ControllerKind::InversionFeedforward;
@@ -1564,6 +1594,15 @@ Scenario Parser::parse(const std::string& text_in) {
   }
   if (const Value* x = top.find("output")) s.output = output(*x, s.input);
   if (const Value* x = top.find("contact")) s.contact = contact(*x, n);
+  if (s.controller.kind == ControllerKind::ForcePosition) {  // the force loop acts on the contact section's surfaces
+    const Value& c = *top.find("controller");
+    if (!s.contact.active()) fail(c, "a force_position controller needs a contact section (its surfaces are the force loop's)");
+    for (const ContactSurface& cs : s.contact.surfaces) s.controller.force_surfaces.push_back(cs.surface);
+    if (s.controller.force_setpoint.empty()) s.controller.force_setpoint.assign(s.contact.surfaces.size(), 0.0);
+    if (s.controller.force_setpoint.size() != s.contact.surfaces.size())
+      fail(c, "force: " + std::to_string(s.controller.force_setpoint.size()) + " set points for " +
+                  std::to_string(s.contact.surfaces.size()) + " contact surfaces");
+  }
   return s;
 }
 

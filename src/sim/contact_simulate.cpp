@@ -78,6 +78,10 @@ struct ContactRun {
       m.joint_rate(j) = enc_gain[j] * plant->joint_rate(j, qq, qqd);
     }
     if (reads.full_state) m.q = qq, m.qd = qqd;
+    if (reads.contact_forces) {  // the multipliers of the last accelerations() (the torque in force before t)
+      m.contact_force.setZero();
+      for (std::size_t a = 0; a < active.size(); ++a) m.contact_force(active[a]) = lam(static_cast<Eigen::Index>(a));
+    }
     if (!read_channel.empty()) {
       read_channels(qq, qqd, qdd);
       for (std::size_t i = 0; i < read_channel.size(); ++i) m.sensors(static_cast<Eigen::Index>(i)) = channel_value[read_channel[i]];
@@ -377,6 +381,16 @@ class Phase {
     else CVodeGetNumSteps(mem_, &v);
     return v;
   }
+  //! Right-hand side (CVODE) or residual (IDA) evaluations, difference-quotient Jacobians included.
+  long evaluations() const {
+    long v = 0;
+    if (mode_ == Mode::Dae) IDAGetNumResEvals(mem_, &v);
+    else CVodeGetNumRhsEvals(mem_, &v);
+    long jac = 0;
+    if (mode_ == Mode::Dae) IDAGetNumLinResEvals(mem_, &jac);
+    else if (A_) CVodeGetNumLinRhsEvals(mem_, &jac);
+    return v + jac;
+  }
 
  private:
   ContactRun& r_;
@@ -510,7 +524,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   r.qdd_free = Eigen::VectorXd::Zero(nq);
   double ctrl_rate = 0.0;
   if (controller) {
-    check_controller(*controller, channels);
+    check_controller(*controller, channels, true, r.ns);
     r.controller = controller;
     r.reads = controller->reads();
     ctrl_rate = controller->rate();
@@ -522,8 +536,12 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
                            "' is not modelled with contact");
       r.read_channel.push_back(static_cast<std::size_t>(std::find(channels.begin(), channels.end(), name) - channels.begin()));
     }
+    if (r.continuous && r.reads.contact_forces)
+      throw InputError("controller '" + controller->name() + "': a continuous law cannot read the contact force (it "
+                       "depends on the torque the law makes); sample it (rate > 0)");
     controller->reset(*plant);
     size_measurement(*controller, *plant, r.m);
+    r.m.contact_force = Eigen::VectorXd::Zero(r.ns);
   }
   if (!opt.torque_limit.empty()) {
     std::vector<double> lim = opt.torque_limit;
@@ -666,13 +684,39 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   }
   auto out_time = [&](long k) { return static_cast<double>(k) / opt.output_rate; };
   long next_out = 0;
+  // A unilateral surface whose multiplier is negative under the torque now in force lets go at once (the root
+  // finding only sees λ crossing zero inside a phase, not a phase that starts pulling).
+  auto release = [&](double at) {
+    for (bool again = true; again && r.part;) {
+      again = false;
+      r.torque(at, r.q, r.qd, r.u);
+      r.accelerations(r.u);
+      for (std::size_t a = 0; a < r.active.size(); ++a) {
+        const int k = r.active[a];
+        if (!r.bilateral[k] && r.lam(static_cast<Eigen::Index>(a)) < 0.0) {
+          ContactEvent e;
+          e.t = at;
+          e.surface = r.surf[k].name;
+          e.make = false;
+          result.contact_events.push_back(e);
+          r.on[k] = 0;
+          r.set_active();
+          again = true;
+          break;
+        }
+      }
+    }
+  };
+  release(0.0);
   record(0.0);
   ++next_out;
   auto phase = std::make_unique<Phase>(r, ctx.get(), 0.0);
   auto rebuild = [&](double at) {
     result.stats.steps += phase->steps();
+    result.stats.rhs_evaluations += phase->evaluations();
+    release(at);
     phase = std::make_unique<Phase>(r, ctx.get(), at);
-      ++result.stats.restarts;
+    ++result.stats.restarts;
   };
   const double eps = 1e-12 * std::max(1.0, T);
   for (std::size_t e = 0; e < ev.size(); ++e) {
@@ -708,6 +752,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
     if (e + 1 < ev.size()) rebuild(t);  // the held torque jumps: a consistent restart (λ, q̈ of the new torque)
   }
   result.stats.steps += phase->steps();
+  result.stats.rhs_evaluations += phase->evaluations();
   result.stats.final_time = t;
   result.stats.exact = false;
   result.stats.exact_blocker = "contact is integrated by CVODE/IDA";

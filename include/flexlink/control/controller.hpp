@@ -23,6 +23,7 @@ struct ControllerReads {
   bool joint_angles = false;  //!< each joint's encoder angle (its joint_angle sensor's gain and bias applied)
   bool joint_rates = false;   //!< each joint's rate
   bool full_state = false;    //!< the model's q, q̇ (state feedback: a simulation has it, a real arm does not)
+  bool contact_forces = false;  //!< the normal force on each contact surface (a force sensor; contact runs only)
   std::vector<std::string> sensors;  //!< named sensor channels (sensor_columns() of the setup), in this order
 };
 
@@ -34,6 +35,7 @@ struct Measurement {
   Eigen::VectorXd joint_rate;  //!< θ̇_j [rad/s] (joints)
   Eigen::VectorXd sensors;     //!< the channels of ControllerReads::sensors, in that order
   Eigen::VectorXd q, qd;       //!< the model's state (dofs each), when ControllerReads::full_state
+  Eigen::VectorXd contact_force;  //!< λ_k per contact surface [N] (ContactSpec order), 0 off it; when contact_forces
 };
 
 class Controller {
@@ -58,10 +60,11 @@ class Controller {
 };
 
 //! A host's check before reset(): the rate is finite and ≥ 0, and every signal `c` reads is measured —
-//! its sensor channels are among `measured_channels`, and the full state only where `full_state_available`.
+//! its sensor channels are among `measured_channels`, the full state only where `full_state_available`, and the contact
+//! forces only where the host has `contact_surfaces` > 0.
 //! InputError "controller 'NAME': …" otherwise.
 void check_controller(const Controller& c, const std::vector<std::string>& measured_channels,
-                      bool full_state_available = true);
+                      bool full_state_available = true, int contact_surfaces = 0);
 
 //! Sizes `m`'s vectors for `plant` and `c`'s sensor channels.
 void size_measurement(const Controller& c, const Plant& plant, Measurement& m);

@@ -55,7 +55,7 @@ struct TrajectorySpec {
 
 enum class ControllerKind {
   None, JointPd, StateFeedback, Inversion, InversionFeedforward, TipRegulation, TwoTimeScale, NonlinearRegulator, NestedLoop,
-  RigFeedback
+  RigFeedback, ForcePosition
 };
 
 //! The `controller` section: joint_pd — u = K_P (θ_d − θ) − K_D θ̇ (6.85), optionally sampled at `rate` with
@@ -130,6 +130,14 @@ struct ControllerSpec {
   double filter_frequency = 40.0, filter_damping = 0.9;
   std::string reference_file;                        //!< resolved path; empty: the setpoint
   std::vector<std::string> reference_columns;        //!< one per joint
+
+  // force_position (control/force_position.hpp): kp, kd (optional), bandwidth/damping of the position loops,
+  // setpoint q^M, fast_damping, rate; the force loop on the contact section's surfaces
+  std::vector<double> force_setpoint;                //!< λ_d [N], one per contact surface
+  double force_gain = 30.0, force_start = 0.0;       //!< K_I^F [1/s]; when the loop closes [s]
+  bool fast_control = true, fast_design_free = false, chord_angles = false;
+  double fast_filter = 0.0;                          //!< ζ̄'s low pass [rad/s]; 0: the position bandwidth
+  std::vector<Surface> force_surfaces;               //!< the contact section's surfaces (filled by the loader)
 };
 
 struct OutputSpec {
