@@ -112,6 +112,11 @@ flexlink_app_test(app.flexsim.contact_off_the_surface -DCMD=$<TARGET_FILE:flexsi
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON -DMUST_NOT_EXIST=${APP_OUT}/contact_off.csv
   "-DSTDERR_REGEX=contact.surfaces\\[0\\] 'wall': in_contact, but the tip starts 0.01 m behind it \\(gap -0.01 m")
 
+flexlink_app_test(app.flexsim.contact_out_of_reach -DCMD=$<TARGET_FILE:flexsim>
+  "-DARGS=${CMAKE_CURRENT_SOURCE_DIR}/scenarios/contact_out_of_reach.yaml|-o|${APP_OUT}/contact_out_of_reach.csv"
+  -DMUST_EXIST=${APP_OUT}/contact_out_of_reach.csv
+  "-DSTDERR_REGEX=surface 1 'wall' NOTE: it is 10 m from joint 1, beyond the arm's reach of 6.096 m \\(straight links\\): the tip can never touch it")
+
 # Rocco-Book's force step (Fig. 5) from the scenario: the controller in the summary, the force range from the rest
 # force 36.55 N (with the inverse response below it, to 36.27 N) to the 50 N set point and its overshoot.
 flexlink_app_test(app.flexsim.ralf_force_step -DCMD=$<TARGET_FILE:flexsim>

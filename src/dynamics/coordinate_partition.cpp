@@ -186,6 +186,19 @@ void CoordinatePartition::multipliers(const VecRef& q, const VecRef& qd, const V
   lambda = lam_;
 }
 
+Eigen::VectorXd CoordinatePartition::slow_manifold(const VecRef& q_r, const VecRef& qd_r, const VecRef& u) const {
+  const int n = p_->joints(), nf = nq_ - n;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(nq_), qd = Eigen::VectorXd::Zero(nq_), zd(independent());
+  q.head(n) = q_r;
+  qd.head(n) = qd_r;
+  reduce(qd, zd);  // the independent joint rates, q̇_f = 0
+  velocities(q, zd, qd);
+  Eigen::VectorXd zdd(independent()), qdd(nq_), lambda(m_);
+  accelerations(q, qd, u, zdd, qdd, lambda);  // at q_f = 0 the elastic force Kq_f is zero: a = q̈_f
+  const Eigen::MatrixXd Hc = Mc_.inverse();
+  return Hc.bottomRightCorner(nf, nf).lu().solve(qdd.tail(nf));  // ζ̄ = H_cff⁻¹ a (13)
+}
+
 namespace {
 // √eig(K_ff X) for the δ block X of an inverse inertia, ascending.
 Eigen::VectorXd fast_roots(const MultilinkPlant& plant, const Eigen::MatrixXd& Hff) {

@@ -36,7 +36,11 @@ class PathPd final : public Controller {
   PathPd(Path path, Eigen::Vector2d kp, Eigen::Vector2d kd) : path_(std::move(path)), kp_(kp), kd_(kd) {}
   std::string name() const override { return "path_pd"; }
   double rate() const override { return 0.0; }
-  ControllerReads reads() const override { return {true, true, false, {}}; }
+  ControllerReads reads() const override {
+    ControllerReads r;
+    r.joint_angles = r.joint_rates = true;
+    return r;
+  }
   void reset(const Plant& plant) override {
     plant_ = &plant;
     q0_ = Eigen::VectorXd::Zero(plant.dofs());

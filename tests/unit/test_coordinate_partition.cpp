@@ -147,6 +147,18 @@ TEST(CoordinatePartition, StaticContactForceBalancesTheJointTorques) {
   f = plant.input_matrix() * u - g - plant.stiffness_matrix() * q;
   EXPECT_LT((f + A.transpose() * lambda).norm(), 1e-8 * (plant.input_matrix() * u).norm()) << "lambda " << lambda(0);
   EXPECT_GT(lambda(0), 50.0);  // pushing: the wall pushes back (λ > 0), of the order of the 100 N asked
+  // (13) evaluated at q_f = 0 on the rigid configuration with the tip on the wall predicts the equilibrium's elastic
+  // forces K δ to first order in δ (the static Newton solution keeps every δ term): 1.5e-4 of |Kδ| measured, 1e-3
+  // allowed
+  Eigen::VectorXd qr = q;
+  qr.tail(nq - 2).setZero();
+  Eigen::VectorXd zr(nz);
+  part.reduce(qr, zr);
+  part.solve_positions(zr, qr);  // q̄_r1 = Ω(q̄_r2, 0)
+  const Eigen::VectorXd zeta_bar = part.slow_manifold(qr.head(2), Eigen::Vector2d::Zero(), u);
+  const Eigen::VectorXd zeta = plant.stiffness_matrix().bottomRightCorner(nq - 2, nq - 2) * q.tail(nq - 2);
+  EXPECT_LT((zeta_bar - zeta).norm(), 1e-3 * zeta.norm()) << "zeta " << zeta.transpose() << " zeta_bar " << zeta_bar.transpose();
+  RecordProperty("slow_manifold_relative_error", test::sci((zeta_bar - zeta).norm() / zeta.norm()));
 }
 
 // (14): the fast frequencies are the nonzero roots of the generalised eigenproblem (blkdiag(0, K_ff), M_c) —

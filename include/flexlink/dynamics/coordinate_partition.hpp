@@ -60,6 +60,10 @@ class CoordinatePartition {
   //! λ of (10) alone.
   void multipliers(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut lambda) const;
 
+  //! ζ̄ of (13), the elastic forces K q_f on the slow manifold: with μ → 0 the fast rows of (9) read q̈_f = a − H_cff ζ = 0,
+  //! so ζ̄ = H_cff⁻¹ a, a the q_f accelerations of (9) at (q_r, q_f = 0) with the rigid rates (q̇_f = 0, q̇_r1 from (7))
+  //! under u and without the elastic force. `q_r` should put the tip on the surfaces at q_f = 0 (q̄_r1 = Ω(q̄_r2, 0)).
+  Eigen::VectorXd slow_manifold(const VecRef& q_r, const VecRef& qd_r, const VecRef& u) const;
   //! √eig(K_ff H_cff) at (q_r, q_f = 0) [rad/s], ascending: the fast system (14) in contact.
   Eigen::VectorXd fast_frequencies(const VecRef& q) const;
 
