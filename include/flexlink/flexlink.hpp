@@ -8,6 +8,8 @@
 #include "flexlink/version.hpp"
 
 #include "flexlink/model/arm.hpp"
+#include "flexlink/model/motor.hpp"
+#include "flexlink/model/surface.hpp"
 
 #include "flexlink/modes/beam_modes.hpp"
 #include "flexlink/modes/fem_modes.hpp"
@@ -17,6 +19,8 @@
 #include "flexlink/modes/polynomial_modes.hpp"
 #include "flexlink/modes/quadrature.hpp"
 
+#include "flexlink/dynamics/constraint.hpp"
+#include "flexlink/dynamics/coordinate_partition.hpp"
 #include "flexlink/dynamics/discretize.hpp"
 #include "flexlink/dynamics/linear_link.hpp"
 #include "flexlink/dynamics/linearize.hpp"
@@ -27,6 +31,7 @@
 
 #include "flexlink/control/controller.hpp"
 #include "flexlink/control/exosystem.hpp"
+#include "flexlink/control/force_position.hpp"
 #include "flexlink/control/inversion.hpp"
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/control/lqr.hpp"

@@ -164,7 +164,7 @@ void ForcePosition::reset(const Plant& plant) {
     F_ = place_poles(A, B, poles);
   }
   Kff_ = plant.stiffness_matrix().bottomRightCorner(nf_, nf_);
-  zeta_ = zeta_bar_ = zeta_dot_ = Eigen::VectorXd::Zero(nf_);
+  zeta_ = zeta_bar_ = zeta_dot_ = eta_ = Eigen::VectorXd::Zero(nf_);
   uf_ = Eigen::VectorXd::Zero(n_);
   grav_ = Eigen::VectorXd::Zero(nq_);
   J_ = Eigen::MatrixXd::Zero(2, nq_);
@@ -201,7 +201,8 @@ void ForcePosition::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau
     zeta_.noalias() = Kff_ * m.q.tail(nf_);
     zeta_dot_.noalias() = Kff_ * m.qd.tail(nf_);
     if (first_) zeta_bar_ = zeta_;
-    uf_.noalias() = F_.leftCols(nf_) * (zeta_ - zeta_bar_);
+    eta_ = zeta_ - zeta_bar_;  // η₁ (a named buffer: a product with an expression would allocate its temporary)
+    uf_.noalias() = F_.leftCols(nf_) * eta_;
     uf_.noalias() += F_.rightCols(nf_) * zeta_dot_;
     tau += uf_;
     zeta_bar_ += alpha_ * (zeta_ - zeta_bar_);

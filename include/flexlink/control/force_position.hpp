@@ -80,7 +80,7 @@ class ForcePosition final : public Controller {
   ForcePositionGains g_;
   const MultilinkPlant* plant_ = nullptr;
   int n_ = 0, nq_ = 0, nf_ = 0;
-  Eigen::VectorXd kp_, kd_, lam_d_, qM_, qdM_, q0_, grav_, zeta_, zeta_bar_, zeta_dot_, xF_, uF_, uf_;
+  Eigen::VectorXd kp_, kd_, lam_d_, qM_, qdM_, q0_, grav_, zeta_, zeta_bar_, zeta_dot_, eta_, xF_, uF_, uf_;
   Eigen::MatrixXd F_, J_, Kff_;
   double alpha_ = 0.0;  // the low pass's step 1 − e^{−ω_f h}
   bool first_ = true;
