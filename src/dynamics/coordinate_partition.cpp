@@ -54,10 +54,11 @@ CoordinatePartition::CoordinatePartition(const TipConstraint& constraint, std::v
   phi_ = bias_ = lam_ = col_ = Eigen::VectorXd::Zero(m_);
   qdd_free_ = f_ = s_ = tmp_ = Eigen::VectorXd::Zero(nq_);
   r_ = zdd_ = Eigen::VectorXd::Zero(nz);
-  lu_m_ = Eigen::PartialPivLU<Eigen::MatrixXd>(m_);
-  llt_h_ = Eigen::LLT<Eigen::MatrixXd>(nq_);
-  llt_c_ = Eigen::LLT<Eigen::MatrixXd>(nz);
-  llt_s_ = Eigen::LLT<Eigen::MatrixXd>(m_);
+  // the factorisations take their storage here (a sized LLT(n) leaves its info unset, and moving it reads that)
+  lu_m_.compute(Eigen::MatrixXd::Identity(m_, m_));
+  llt_h_.compute(Eigen::MatrixXd::Identity(nq_, nq_));
+  llt_c_.compute(Eigen::MatrixXd::Identity(nz, nz));
+  llt_s_.compute(Eigen::MatrixXd::Identity(m_, m_));
 }
 
 std::vector<int> CoordinatePartition::choose_dependent(const TipConstraint& constraint, const VecRef& q) {

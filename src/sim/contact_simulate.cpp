@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <limits>
 #include <memory>
 
 #include "flexlink/dynamics/coordinate_partition.hpp"
@@ -58,7 +57,7 @@ struct ContactRun {
   std::vector<double> enc_gain, enc_bias;
   // DAE workspace
   Eigen::MatrixXd H, A;
-  Eigen::VectorXd phi, av, qdd_free;
+  Eigen::VectorXd phi, qdd_free;
   std::string last_error;
   std::exception_ptr failure;
 
@@ -117,7 +116,7 @@ struct ContactRun {
     std::vector<Surface> s;
     for (int k : active) s.push_back(surf[k]);
     con = std::make_unique<TipConstraint>(*plant, s);
-    std::vector<int> dep;
+    std::vector<int> dep;  // the surfaces' own dependent joints, or all best-conditioned when one is not given
     bool automatic = false;
     for (int k : active) {
       if (dependent_of[k] < 0) automatic = true;
@@ -497,8 +496,9 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
                            (g > 0.0 ? "in front of" : "behind") + " it (gap " + num(g) + " m, tolerance " +
                            num(s.contact.tolerance) + " m)");
         r.on[k] = 1;
-      } else if (g < -s.contact.tolerance) {
-        throw InputError(who + "the tip starts " + num(-g) + " m behind it (gap " + num(g) + " m)");
+      } else if (g < 0.0) {  // root finding sees the gap fall through 0, not a tip already past it
+        throw InputError(who + "the tip starts " + num(-g) + " m behind it (gap " + num(g) +
+                         " m); move it off, or say in_contact: true");
       }
     }
   }

@@ -79,13 +79,6 @@ SimulationSetup wall_setup(double duration, ContactMethod method, bool in_contac
   return s;
 }
 
-std::size_t col(const CsvTable& t, const std::string& name) {
-  for (std::size_t c = 0; c < t.names.size(); ++c)
-    if (t.names[c] == name) return c;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
-
 // Pressing 5 mm into the wall while sliding 0.2 m down and back up over 10 s: the tip stays on the wall to
 // |Φ| < 1e-9 m at every output row (Newton leaves 1e-12), the contact holds and λ stays positive.
 TEST(Contact, RalfSlidesAlongTheWallWithoutDrift) {
@@ -96,7 +89,7 @@ TEST(Contact, RalfSlidesAlongTheWallWithoutDrift) {
   s.options.output_rate = 200.0;
   const SimulationResult r = simulate(plant, s, &pd);
   const CsvTable& t = r.table;
-  const auto &gap = t.columns[col(t, "gap1")], &lam = t.columns[col(t, "lambda1")], &on = t.columns[col(t, "contact")];
+  const auto &gap = t.column("gap1"), &lam = t.column("lambda1"), &on = t.column("contact");
   double worst = 0.0, lmin = 1e300;
   for (std::size_t i = 0; i < gap.size(); ++i) {
     worst = std::max(worst, std::abs(gap[i]));
@@ -106,7 +99,7 @@ TEST(Contact, RalfSlidesAlongTheWallWithoutDrift) {
   EXPECT_LT(worst, 1e-9);
   EXPECT_GT(lmin, 0.0);
   EXPECT_TRUE(r.contact_events.empty());
-  const auto& ty = t.columns[col(t, "tip_y")];
+  const auto& ty = t.column("tip_y");
   EXPECT_NEAR(*std::min_element(ty.begin(), ty.end()), 2.3, 0.01);  // it did slide the 0.2 m
   RecordProperty("max_abs_gap", test::sci(worst));
   RecordProperty("min_lambda_N", test::sci(lmin));
@@ -124,7 +117,7 @@ TEST(Contact, PartitionedOdeAndIdaDaeAgree) {
   const std::vector<std::string> cols{"theta1", "theta2", "delta1_1", "delta1_2", "delta2_1", "delta2_2", "lambda1"};
   double worst = 0.0;
   for (const std::string& c : cols) {
-    const auto &x = ra.table.columns[col(ra.table, c)], &y = rb.table.columns[col(rb.table, c)];
+    const auto &x = ra.table.column(c), &y = rb.table.column(c);
     const auto [lo, hi] = std::minmax_element(x.begin(), x.end());
     const double scale = std::max({*hi - *lo, std::abs(*hi), std::abs(*lo)});
     double e = 0.0;
@@ -134,7 +127,7 @@ TEST(Contact, PartitionedOdeAndIdaDaeAgree) {
   }
   // the DAE's own drift: below its tolerance
   double gap = 0.0;
-  for (double g : rb.table.columns[col(rb.table, "gap1")]) gap = std::max(gap, std::abs(g));
+  for (double g : rb.table.column("gap1")) gap = std::max(gap, std::abs(g));
   EXPECT_LT(gap, 1e-8);
   RecordProperty("worst_relative_difference", test::sci(worst));
   RecordProperty("dae_max_abs_gap", test::sci(gap));
@@ -149,7 +142,7 @@ TEST(Contact, MultiplierEqualsAStiffPenaltyForce) {
   PathPd pd(path, kKp, kKd);
   SimulationSetup s = wall_setup(1.0, ContactMethod::Partitioned);
   const SimulationResult r = simulate(plant, s, &pd);
-  const auto& lam = r.table.columns[col(r.table, "lambda1")];
+  const auto& lam = r.table.column("lambda1");
 
   // penalty reference
   const int nq = plant.dofs();
@@ -217,7 +210,7 @@ TEST(Contact, PullingAwayBreaksContactAtTheRightTime) {
   sb.contact.surfaces[0].bilateral = true;
   sb.options.output_rate = 20000.0;
   const SimulationResult rb = simulate(plant, sb, &b);
-  const auto &tb = rb.table.columns[0], &lb = rb.table.columns[col(rb.table, "lambda1")];
+  const auto &tb = rb.table.columns[0], &lb = rb.table.column("lambda1");
   double t_cross = -1.0;
   for (std::size_t i = 1; i < lb.size(); ++i)
     if (lb[i - 1] > 0.0 && lb[i] <= 0.0) {
@@ -226,8 +219,8 @@ TEST(Contact, PullingAwayBreaksContactAtTheRightTime) {
     }
   ASSERT_GT(t_cross, 0.2);
   EXPECT_NEAR(e.t, t_cross, 1e-3);
-  const auto &t = r.table.columns[0], &on = r.table.columns[col(r.table, "contact")],
-             &lam = r.table.columns[col(r.table, "lambda1")], &gap = r.table.columns[col(r.table, "gap1")];
+  const auto &t = r.table.columns[0], &on = r.table.column("contact"),
+             &lam = r.table.column("lambda1"), &gap = r.table.column("gap1");
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (t[i] < e.t - 1e-12) {
       EXPECT_EQ(on[i], 1.0) << t[i];
@@ -262,7 +255,7 @@ TEST(Contact, TipReachesTheWallAndStays) {
     EXPECT_TRUE(e.stayed);
     EXPECT_GT(e.normal_speed, 0.0);
     t_make[method == ContactMethod::Dae] = e.t;
-    const auto &t = r.table.columns[0], &gap = r.table.columns[col(r.table, "gap1")], &lam = r.table.columns[col(r.table, "lambda1")];
+    const auto &t = r.table.columns[0], &gap = r.table.column("gap1"), &lam = r.table.column("lambda1");
     for (std::size_t i = 0; i < t.size(); ++i)
       if (t[i] > e.t + 0.05) {
         EXPECT_LT(std::abs(gap[i]), 1e-8) << t[i];
@@ -276,6 +269,38 @@ TEST(Contact, TipReachesTheWallAndStays) {
     }
   }
   EXPECT_NEAR(t_make[0], t_make[1], 1e-6);
+}
+
+// Newton's impact law: with restitution 0.5 the tip bounces off the wall (it does not stay), each approach slower
+// than the one before (the PD keeps pushing it back), until an approach slower than 1e-4 m/s ends plastic or the run
+// ends.
+TEST(Contact, RestitutionBouncesWithDecreasingSpeed) {
+  const MultilinkPlant plant(ralf_arm(0.02));
+  auto path = [](double t) {
+    const double s = std::clamp(t / 0.4, 0.0, 1.0);
+    return Eigen::Vector2d(-3.55 - 0.06 * s * s * (3 - 2 * s), 2.5);
+  };
+  PathPd pd(path, kKp, kKd);
+  SimulationSetup s = wall_setup(1.0, ContactMethod::Partitioned, false);
+  const Eigen::Vector2d th = ik(-3.55, 2.5);
+  s.initial.theta = {th(0), th(1)};
+  s.contact.restitution = 0.5;
+  const SimulationResult r = simulate(plant, s, &pd);
+  ASSERT_GE(r.contact_events.size(), 2u);
+  const ContactEvent& first = r.contact_events.front();
+  EXPECT_TRUE(first.make);
+  EXPECT_FALSE(first.stayed);
+  double previous = first.normal_speed;
+  int makes = 0;
+  for (const ContactEvent& e : r.contact_events)
+    if (e.make && &e != &first) {
+      EXPECT_LT(e.normal_speed, previous) << e.t;
+      previous = e.normal_speed;
+      ++makes;
+    }
+  EXPECT_GE(makes, 1);
+  for (double g : r.table.column("gap1")) EXPECT_GT(g, -1e-8);  // never through the wall
+  RecordProperty("bounces", makes + 1);
 }
 
 // Bad input: starting "in contact" off the surface names the gap; behind it likewise; a singular partition names

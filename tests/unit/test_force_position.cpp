@@ -93,13 +93,6 @@ SimulationSetup wall_run(const Eigen::VectorXd& q0, double duration) {
   return s;
 }
 
-std::size_t col(const CsvTable& t, const std::string& name) {
-  for (std::size_t c = 0; c < t.names.size(); ++c)
-    if (t.names[c] == name) return c;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
-
 // Fig. 4: the fast closed loop (14) with the gains designed on the wall, scanned over the workspace (free: θ1 in
 // [0, π], θ2 in [0.3, 2.8] rad, 25 × 25) and along the wall (the independent joint over the same range).
 TEST(ForcePosition, FastClosedLoopIsStableOverTheWorkspace) {
@@ -202,7 +195,7 @@ TEST(ForcePosition, FiftyNewtonStepFromRestOnTheWall) {
       bool diverged = false;
       try {
         const SimulationResult r = simulate(plant, wall_run(q0, 1.0), &law);
-        const auto& lam = r.table.columns[col(r.table, "lambda1")];
+        const auto& lam = r.table.column("lambda1");
         diverged = !r.contact_events.empty() || std::abs(lam.back() - 50.0) > 50.0;
       } catch (const Error&) {
         diverged = true;  // the deflection grows until the model fails (H not positive definite, Newton)
@@ -211,7 +204,7 @@ TEST(ForcePosition, FiftyNewtonStepFromRestOnTheWall) {
       continue;
     }
     const SimulationResult r = simulate(plant, wall_run(q0, 1.5), &law);
-    const auto& lam = r.table.columns[col(r.table, "lambda1")];
+    const auto& lam = r.table.column("lambda1");
     const double lam0 = lam.front();
     EXPECT_NEAR(lam0, 36.55, 0.05);  // the rest force on the wall (Φ(q^M, 0) = 0, (18))
     EXPECT_NEAR(lam.back(), 50.0, 0.1);
@@ -226,6 +219,36 @@ TEST(ForcePosition, FiftyNewtonStepFromRestOnTheWall) {
       EXPECT_GT(first_move, 0.0);  // the slow loop alone starts the right way
     }
   }
+}
+
+// The same law in free motion and on the wall (sect. 4.2's remark): started 2 cm off the wall with q^M on it, the tip
+// moves to the wall with the force loop idle (no force measured) and hits it at 0.35 m/s. The undamped links ring
+// and the tip chatters on the wall for a few tens of milliseconds (plastic impacts, breaks when λ turns negative);
+// then it stays, and the force loop — now fed by the force sensor — takes λ to its 50 N set point.
+TEST(ForcePosition, FromFreeMotionOntoTheWall) {
+  const MultilinkPlant plant = ralf();
+  ForcePosition law(seed_gains(50.0, true));
+  SimulationSetup s = wall_run(Eigen::VectorXd::Zero(6), 2.0);
+  const Eigen::Vector2d start = ik(-3.58, 2.5);
+  s.initial.theta = {start(0), start(1)};
+  s.initial.delta.clear();
+  s.contact.surfaces[0].in_contact = false;
+  const SimulationResult r = simulate(plant, s, &law);
+  ASSERT_GE(r.contact_events.size(), 1u);
+  const ContactEvent& first = r.contact_events.front();
+  EXPECT_TRUE(first.make);
+  EXPECT_GT(first.normal_speed, 0.2);
+  const ContactEvent& last = r.contact_events.back();
+  EXPECT_TRUE(last.make && last.stayed) << "it ends on the wall";
+  EXPECT_LT(last.t, 0.2);  // the chatter is over within 0.2 s (measured: 24 events, the last at 0.083 s)
+  const auto &t = r.table.column("t"), &on = r.table.column("contact"), &lam = r.table.column("lambda1");
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] > last.t + 1e-9) EXPECT_EQ(on[i], 1.0) << t[i];
+  EXPECT_NEAR(lam.back(), 50.0, 0.5);
+  RecordProperty("first_make_s", test::sci(first.t));
+  RecordProperty("impact_speed_m_s", test::sci(first.normal_speed));
+  RecordProperty("events", static_cast<int>(r.contact_events.size()));
+  RecordProperty("settled_on_wall_s", test::sci(last.t));
 }
 
 // Figs. 7-8: a 0.2 m move down the wall (trapezoid, 0.15 m/s, 0.2 m/s²) at the rest force. Measured (the seed: force
@@ -255,8 +278,8 @@ TEST(ForcePosition, MoveDownTheWallAtConstantForce) {
   };
   ForcePosition law(g);
   const SimulationResult r = simulate(plant, wall_run(q0, 3.0), &law);
-  const auto &t = r.table.columns[0], &lam = r.table.columns[col(r.table, "lambda1")],
-             &ty = r.table.columns[col(r.table, "tip_y")];
+  const auto &t = r.table.columns[0], &lam = r.table.column("lambda1"),
+             &ty = r.table.column("tip_y");
   const double sag = 2.5 - ty[0];
   double force_error = 0.0, deviation = 0.0;
   for (std::size_t i = 0; i < t.size(); ++i) {
