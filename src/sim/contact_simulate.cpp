@@ -579,6 +579,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   result.joints = n;
   result.dofs = nq;
   result.sensor_channels = channels.size();
+  result.contact_surfaces = static_cast<std::size_t>(r.ns);
   Eigen::VectorXd u_left = Eigen::VectorXd::Zero(n), lam_all = Eigen::VectorXd::Zero(r.ns);
   // A row at t: the state, the torque from t on and the multipliers under it; sensors with the accelerations under
   // the torque in force before t.

@@ -305,6 +305,12 @@ Eigen::MatrixXd SimulationResult::u() const {
   for (int j = 0; j < joints; ++j) c.push_back(static_cast<std::size_t>(1 + 2 * dofs + j));
   return columns_of(table, c);
 }
+Eigen::MatrixXd SimulationResult::contact_forces() const {
+  std::vector<std::size_t> c;
+  const std::size_t first = table.names.size() - 2 * contact_surfaces;  // lambda1 (lambda1…, then gap1…, end the table)
+  for (std::size_t k = 0; k < contact_surfaces; ++k) c.push_back(first + k);
+  return columns_of(table, c);
+}
 Eigen::MatrixXd SimulationResult::sensors() const {
   std::vector<std::size_t> c;
   for (std::size_t k = 0; k < sensor_channels; ++k) c.push_back(static_cast<std::size_t>(1 + 2 * dofs + joints + 2) + k);

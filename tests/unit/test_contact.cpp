@@ -98,6 +98,10 @@ TEST(Contact, RalfSlidesAlongTheWallWithoutDrift) {
   }
   EXPECT_LT(worst, 1e-9);
   EXPECT_GT(lmin, 0.0);
+  ASSERT_EQ(r.contact_surfaces, 1u);
+  const Eigen::MatrixXd forces = r.contact_forces();  // the typed view is the lambda1 column
+  ASSERT_EQ(forces.cols(), 1);
+  for (std::size_t i = 0; i < lam.size(); i += 97) EXPECT_EQ(forces(static_cast<Eigen::Index>(i), 0), lam[i]);
   EXPECT_TRUE(r.contact_events.empty());
   const auto& ty = t.column("tip_y");
   EXPECT_NEAR(*std::min_element(ty.begin(), ty.end()), 2.3, 0.01);  // it did slide the 0.2 m

@@ -242,8 +242,11 @@ TEST(ForcePosition, FromFreeMotionOntoTheWall) {
   EXPECT_TRUE(last.make && last.stayed) << "it ends on the wall";
   EXPECT_LT(last.t, 0.2);  // the chatter is over within 0.2 s (measured: 24 events, the last at 0.083 s)
   const auto &t = r.table.column("t"), &on = r.table.column("contact"), &lam = r.table.column("lambda1");
-  for (std::size_t i = 0; i < t.size(); ++i)
-    if (t[i] > last.t + 1e-9) EXPECT_EQ(on[i], 1.0) << t[i];
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] > last.t + 1e-9) {
+      EXPECT_EQ(on[i], 1.0) << t[i];
+    }
+  }
   EXPECT_NEAR(lam.back(), 50.0, 0.5);
   RecordProperty("first_make_s", test::sci(first.t));
   RecordProperty("impact_speed_m_s", test::sci(first.normal_speed));

@@ -95,4 +95,3 @@ struct ContactSpec {
 };
 
 }  // namespace flexlink
-

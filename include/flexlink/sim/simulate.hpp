@@ -16,7 +16,8 @@
 /// both restarted from consistent states (λ from (10), q̈ from (9)) — until a multiplier λ_k reaches zero (root
 /// finding again), where the tip leaves the surface. The table then ends with `contact` (surfaces touched), and per
 /// surface `lambdaK` (normal force [N], 0 when free) and `gapK` [m]. Contact runs need the multilink model and
-/// torque-driven joints (no drive states), and a controller that does not read the tip acceleration.
+/// torque-driven joints (no drive states), and a controller that does not read the tip acceleration; one that reads
+/// the contact forces (Measurement::contact_force, the multipliers under the torque in force) must be sampled.
 ///
 /// Sampling convention (DESIGN.md): the row at t_k holds the state at t_k, `tau` is the torque applied
 /// from t_k on, and sensors are read just before input sample k is applied (tip acceleration uses the
@@ -63,6 +64,7 @@ struct SimulationResult {
   std::size_t sensor_channels = 0;  //!< sensor columns (after tip_y)
   std::string controller;           //!< the controller's describe() after the run ("" open loop)
   std::vector<ContactEvent> contact_events;  //!< makes and breaks, in time order (contact runs)
+  std::size_t contact_surfaces = 0;  //!< surfaces of a contact run (its table ends with contact, lambda…, gap…)
 
   //! The output times t_k (rows).
   Eigen::VectorXd t() const;
@@ -74,6 +76,8 @@ struct SimulationResult {
   Eigen::MatrixXd u() const;
   //! The sensor channels (sensor_columns() order): rows × sensor_channels.
   Eigen::MatrixXd sensors() const;
+  //! The normal forces λ_k [N] of a contact run (0 off the surface): rows × contact_surfaces.
+  Eigen::MatrixXd contact_forces() const;
 };
 
 //! What a simulation needs besides the plant and the controller.
