@@ -10,11 +10,14 @@
 ///   s = Ṫż = (−A_r1⁻¹ Ȧq̇ on the q_r1 rows, 0 on z),
 /// and TᵀAᵀ = 0 (8) removes λ from Tᵀ(4):
 ///   M_c z̈ = Tᵀ(f − H s),   M_c = TᵀHT                                                   (9)
-/// (M_c's blocks are (9)'s M_crr, M_crf, M_cff; Tᵀf holds −h_c − g_c − Kq_f + B_cᵀu). The multipliers (10):
+/// (M_c's blocks are (9)'s M_crr, M_crf, M_cff; Tᵀ(f − H s) is its B_cᵀu − h_c − g_c − [0; Kq_f], h_c with the Ṫ
+/// terms). The multipliers (10):
 ///   λ = (A H⁻¹ Aᵀ)⁻¹ (−Ȧq̇ − A H⁻¹ f),   with H⁻¹f the unconstrained q̈ of forward_dynamics().
 /// Fast frequencies (14): in contact the fast system is ζ̈ = −K H_cff ζ (H_c = M_c⁻¹ at (q_r, q_f = 0)); free, the
 /// same with H = M⁻¹ (Siciliano-Book): √eig(K_ff H_cff), √eig(K_ff H_ff).
-/// Evaluation does not allocate; one object per thread, like the plant.
+/// reduce, solve_positions, velocities, tangent, reduced_model, accelerations and multipliers do not allocate (the
+/// contact right-hand side); slow_manifold, fast_frequencies and choose_dependent do (offline). One object per
+/// thread, like the plant.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
