@@ -29,21 +29,12 @@ void fast_system(const MultilinkPlant& plant, const Eigen::VectorXd& q_r, const 
   const int n = plant.joints(), nq = plant.dofs(), nf = nq - n;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(nq);
   q.head(n) = q_r;
-  Eigen::MatrixXd H(nq, nq);
-  plant.inertia_matrix(q, H);
   Eigen::MatrixXd Hff, G;
   if (surfaces.empty()) {
-    const Eigen::MatrixXd Hinv = H.inverse();
-    Hff = Hinv.bottomRightCorner(nf, nf);
-    G = (Hinv * plant.input_matrix()).bottomRows(nf);
+    fast_model(plant, q, Hff, G);
   } else {
     const TipConstraint con(plant, surfaces);
-    const CoordinatePartition part(con, CoordinatePartition::choose_dependent(con, q));
-    Eigen::MatrixXd T(nq, part.independent());
-    part.tangent(q, T);
-    const Eigen::MatrixXd Hc = (T.transpose() * H * T).inverse();  // H_c = M_c⁻¹; z's δ entries are its last n_f
-    Hff = Hc.bottomRightCorner(nf, nf);
-    G = (Hc * T.transpose() * plant.input_matrix()).bottomRows(nf);  // B_cᵀ = TᵀBᵀ
+    CoordinatePartition(con, CoordinatePartition::choose_dependent(con, q)).fast_model(q, Hff, G);
   }
   const Eigen::MatrixXd K = plant.stiffness_matrix().bottomRightCorner(nf, nf);
   A = Eigen::MatrixXd::Zero(2 * nf, 2 * nf);

@@ -216,7 +216,7 @@ Eigen::VectorXd fast_roots(const MultilinkPlant& plant, const Eigen::MatrixXd& H
 }
 }  // namespace
 
-Eigen::VectorXd CoordinatePartition::fast_frequencies(const VecRef& q) const {
+void CoordinatePartition::fast_model(const VecRef& q, Eigen::MatrixXd& Hff, Eigen::MatrixXd& G) const {
   Eigen::VectorXd q0 = q;
   q0.tail(nq_ - p_->joints()).setZero();
   factor(q0);
@@ -225,17 +225,31 @@ Eigen::VectorXd CoordinatePartition::fast_frequencies(const VecRef& q) const {
   const Eigen::MatrixXd Mc = T_.transpose() * H_ * T_;
   const Eigen::MatrixXd Hc = Mc.inverse();  // H_c = M_c⁻¹ (11)-(12); z's δ entries are its last nq − n
   const int nf = nq_ - p_->joints();
-  return fast_roots(*p_, Hc.bottomRightCorner(nf, nf));
+  Hff = Hc.bottomRightCorner(nf, nf);
+  G = (Hc * T_.transpose() * p_->input_matrix()).bottomRows(nf);  // B_cᵀ = TᵀBᵀ
 }
 
-Eigen::VectorXd fast_frequencies(const MultilinkPlant& plant, const VecRef& q) {
+Eigen::VectorXd CoordinatePartition::fast_frequencies(const VecRef& q) const {
+  Eigen::MatrixXd Hff, G;
+  fast_model(q, Hff, G);
+  return fast_roots(*p_, Hff);
+}
+
+void fast_model(const MultilinkPlant& plant, const VecRef& q, Eigen::MatrixXd& Hff, Eigen::MatrixXd& G) {
   Eigen::VectorXd q0 = q;
   const int n = plant.joints(), nf = plant.dofs() - n;
   q0.tail(nf).setZero();
   Eigen::MatrixXd H(plant.dofs(), plant.dofs());
   plant.inertia_matrix(q0, H);
   const Eigen::MatrixXd Hinv = H.inverse();
-  return fast_roots(plant, Hinv.bottomRightCorner(nf, nf));
+  Hff = Hinv.bottomRightCorner(nf, nf);
+  G = (Hinv * plant.input_matrix()).bottomRows(nf);
+}
+
+Eigen::VectorXd fast_frequencies(const MultilinkPlant& plant, const VecRef& q) {
+  Eigen::MatrixXd Hff, G;
+  fast_model(plant, q, Hff, G);
+  return fast_roots(plant, Hff);
 }
 
 }  // namespace flexlink

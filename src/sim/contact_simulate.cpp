@@ -581,6 +581,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   result.sensor_channels = channels.size();
   result.contact_surfaces = static_cast<std::size_t>(r.ns);
   Eigen::VectorXd u_left = Eigen::VectorXd::Zero(n), lam_all = Eigen::VectorXd::Zero(r.ns);
+  const bool has_accelerometer = reads_acceleration(s.sensors);
   // A row at t: the state, the torque from t on and the multipliers under it; sensors with the accelerations under
   // the torque in force before t.
   auto record = [&](double t) {
@@ -590,7 +591,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
       if ((r.demand.array().abs() > r.limit.array()).any()) ++result.stats.saturated_rows;
     }
     const Eigen::VectorXd u_now = r.u;
-    r.accelerations(u_left);
+    if (has_accelerometer) r.accelerations(u_left);  // q̈ under the torque before t, for the tip accelerometers only
     const Eigen::VectorXd qdd_left = r.qdd;
     lam_all.setZero();
     if (r.part) {

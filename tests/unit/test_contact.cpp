@@ -10,23 +10,14 @@
 #include "flexlink/sim/simulate.hpp"
 #include "support/errors.hpp"
 #include "support/paths.hpp"
+#include "support/ralf.hpp"
 
 namespace flexlink {
 namespace {
 
-constexpr double kL = 3.048;  // RALF's links
-
-ArmSpec ralf_arm(double zeta = 0.0) {
-  ArmSpec arm = load_scenario(test::source_dir() + "/data/scenarios/ralf_rocco_book.yaml").arm;
-  for (LinkSpec& l : arm.links) l.modes.damping_ratio.assign(static_cast<std::size_t>(l.modes.count), zeta);
-  return arm;
-}
-
-// Rigid inverse kinematics of RALF, elbow as at the contact point (θ_2 > 0).
-Eigen::Vector2d ik(double x, double y) {
-  const double t2 = std::acos((x * x + y * y - 2 * kL * kL) / (2 * kL * kL));
-  return {std::atan2(y, x) - std::atan2(kL * std::sin(t2), kL + kL * std::cos(t2)), t2};
-}
+constexpr double kL = test::kRalfLink;
+using test::ralf_arm;
+using test::ralf_ik;
 
 // A joint PD with gravity compensation g_θ(θ, 0) towards the rigid inverse kinematics of a tip path (x_d, y_d(t)):
 // the slow controller (16) without the force loop. Continuous; reads the encoders.
@@ -47,7 +38,7 @@ class PathPd final : public Controller {
     g_ = Eigen::VectorXd::Zero(plant.dofs());
   }
   void update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) override {
-    const Eigen::Vector2d p = path_(m.t), th = ik(p.x(), p.y());
+    const Eigen::Vector2d p = path_(m.t), th = ralf_ik(p.x(), p.y());
     q0_.head(2) = m.joint_angle;
     plant_->gravity_vector(q0_, g_);
     for (int j = 0; j < 2; ++j) tau(j) = kp_(j) * (th(j) - m.joint_angle(j)) - kd_(j) * m.joint_rate(j) + g_(j);
@@ -65,10 +56,10 @@ const Eigen::Vector2d kKp(3.0e5, 1.0e5), kKd(2.0e4, 5.0e3);
 
 SimulationSetup wall_setup(double duration, ContactMethod method, bool in_contact = true) {
   SimulationSetup s;
-  const Eigen::Vector2d th = ik(-3.6, 2.5);
+  const Eigen::Vector2d th = ralf_ik(-3.6, 2.5);
   s.initial.theta = {th(0), th(1)};
   ContactSurface wall;
-  wall.surface = Surface{"wall", Eigen::Vector2d(-3.6, 2.5), Eigen::Vector2d(1.0, 0.0)};
+  wall.surface = test::ralf_wall();
   wall.in_contact = in_contact;
   s.contact.surfaces.push_back(wall);
   s.contact.method = method;
@@ -157,7 +148,7 @@ TEST(Contact, MultiplierEqualsAStiffPenaltyForce) {
   const Eigen::Vector2d n(1.0, 0.0), p0(-3.6, 2.5);
   Eigen::MatrixXd J(2, nq), H(nq, nq);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * nq), qdd(nq), u(2);
-  x.head(2) = ik(-3.6, 2.5);
+  x.head(2) = ralf_ik(-3.6, 2.5);
   plant.point_jacobian(1, kL, x.head(nq), J);
   plant.inertia_matrix(x.head(nq), H);
   const Eigen::VectorXd a = J.transpose() * n;
@@ -250,7 +241,7 @@ TEST(Contact, TipReachesTheWallAndStays) {
   for (ContactMethod method : {ContactMethod::Partitioned, ContactMethod::Dae}) {
     PathPd pd(path, kKp, kKd);
     SimulationSetup s = wall_setup(0.8, method, false);
-    const Eigen::Vector2d th = ik(-3.55, 2.5);
+    const Eigen::Vector2d th = ralf_ik(-3.55, 2.5);
     s.initial.theta = {th(0), th(1)};
     const SimulationResult r = simulate(plant, s, &pd);
     ASSERT_GE(r.contact_events.size(), 1u);
@@ -286,7 +277,7 @@ TEST(Contact, RestitutionBouncesWithDecreasingSpeed) {
   };
   PathPd pd(path, kKp, kKd);
   SimulationSetup s = wall_setup(1.0, ContactMethod::Partitioned, false);
-  const Eigen::Vector2d th = ik(-3.55, 2.5);
+  const Eigen::Vector2d th = ralf_ik(-3.55, 2.5);
   s.initial.theta = {th(0), th(1)};
   s.contact.restitution = 0.5;
   const SimulationResult r = simulate(plant, s, &pd);

@@ -10,6 +10,7 @@
 #include "flexlink/io/scenario.hpp"
 #include "support/errors.hpp"
 #include "support/paths.hpp"
+#include "support/ralf.hpp"
 
 namespace flexlink {
 namespace {
@@ -17,8 +18,7 @@ namespace {
 ArmSpec scenario_arm(const char* file) { return load_scenario(test::source_dir() + "/data/scenarios/" + file).arm; }
 
 // RALF (Table 1) at its contact configuration, on the wall x = −3.6 m (seed 001 sect. 5).
-const Eigen::Vector2d kRalfContact(-3.6, 2.5);
-Surface ralf_wall() { return Surface{"wall", kRalfContact, Eigen::Vector2d(1.0, 0.0)}; }
+using test::ralf_wall;
 Eigen::VectorXd ralf_q(const MultilinkPlant& plant) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.dofs());
   q(0) = 1.7661469, q(1) = 1.5369163;

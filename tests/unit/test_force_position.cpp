@@ -12,25 +12,21 @@
 #include "flexlink/sim/simulate.hpp"
 #include "support/errors.hpp"
 #include "support/paths.hpp"
+#include "support/ralf.hpp"
 
 namespace flexlink {
 namespace {
 
-constexpr double kL = 3.048;
-const Surface kWall{"wall", Eigen::Vector2d(-3.6, 2.5), Eigen::Vector2d(1.0, 0.0)};
+const Surface kWall = test::ralf_wall();
+using test::ralf_ik;
 
-MultilinkPlant ralf() { return MultilinkPlant(load_scenario(test::source_dir() + "/data/scenarios/ralf_rocco_book.yaml").arm); }
-
-Eigen::Vector2d ik(double x, double y) {
-  const double t2 = std::acos((x * x + y * y - 2 * kL * kL) / (2 * kL * kL));
-  return {std::atan2(y, x) - std::atan2(kL * std::sin(t2), kL + kL * std::cos(t2)), t2};
-}
+MultilinkPlant ralf() { return MultilinkPlant(test::ralf_arm()); }
 
 // The seed's gains: position loops at 30 rad/s, damping 0.6 (K_P = 900 M̄_ii, K_D = 36 M̄_ii at the contact
 // configuration), K_I^F = 30, the fast poles at the open-loop frequencies with damping 0.6, designed on the wall.
 ForcePositionGains seed_gains(double force, bool fast) {
   ForcePositionGains g;
-  const Eigen::Vector2d th = ik(-3.6, 2.5);
+  const Eigen::Vector2d th = ralf_ik(-3.6, 2.5);
   g.setpoint = {th(0), th(1)};
   g.surfaces = {kWall};
   g.force_setpoint = {force};
@@ -108,7 +104,7 @@ TEST(ForcePosition, FastClosedLoopIsStableOverTheWorkspace) {
   EXPECT_LT(wall_max, -0.15);
   // the design point itself: every placed pole at damping 0.6
   Eigen::MatrixXd A, B;
-  fast_system(plant, Eigen::Vector2d(ik(-3.6, 2.5)), {kWall}, A, B);
+  fast_system(plant, Eigen::Vector2d(ralf_ik(-3.6, 2.5)), {kWall}, A, B);
   const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A + B * law.fast_gain(), false).eigenvalues();
   for (Eigen::Index i = 0; i < ev.size(); ++i) EXPECT_NEAR(-ev(i).real() / std::abs(ev(i)), 0.6, 1e-6);
   EXPECT_NEAR(law.kp()(0) / law.kd()(0), 900.0 / 36.0, 1e-9);
@@ -127,7 +123,7 @@ TEST(ForcePosition, FastGainPlacesThePolesOfTheFullFreeArm) {
   arm.gravity.setZero();
   const MultilinkPlant flat(arm);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(6);
-  q.head(2) = ik(-3.6, 2.5);
+  q.head(2) = ralf_ik(-3.6, 2.5);
   const Linearization lin = linearize(flat, q);
   const Eigen::MatrixXd K = plant.stiffness_matrix().bottomRightCorner(4, 4);
   Eigen::MatrixXd Kx = Eigen::MatrixXd::Zero(2, 12);
@@ -154,7 +150,7 @@ TEST(ForcePosition, ForceIntegralSignAndDisconnection) {
   Measurement m;
   size_measurement(law, plant, m);
   m.contact_force = Eigen::VectorXd::Constant(1, 40.0);
-  m.joint_angle = ik(-3.6, 2.5);
+  m.joint_angle = ralf_ik(-3.6, 2.5);
   m.q.head(2) = m.joint_angle;
   Eigen::VectorXd tau(2);
   law.update(m, tau);
@@ -184,7 +180,7 @@ TEST(ForcePosition, ForceIntegralSignAndDisconnection) {
 // the slow loop alone settles too —, only with the PD on the chord angles, where the fast control does not help.
 TEST(ForcePosition, FiftyNewtonStepFromRestOnTheWall) {
   const MultilinkPlant plant = ralf();
-  const Eigen::Vector2d qM = ik(-3.6, 2.5);
+  const Eigen::Vector2d qM = ralf_ik(-3.6, 2.5);
   for (int v = 0; v < 3; ++v) {  // 0: the seed's controller, 1: slow only, 2: slow only on the chord angles
     ForcePositionGains g = seed_gains(50.0, v == 0);
     g.chord_angles = v == 2;
@@ -229,7 +225,7 @@ TEST(ForcePosition, FromFreeMotionOntoTheWall) {
   const MultilinkPlant plant = ralf();
   ForcePosition law(seed_gains(50.0, true));
   SimulationSetup s = wall_run(Eigen::VectorXd::Zero(6), 2.0);
-  const Eigen::Vector2d start = ik(-3.58, 2.5);
+  const Eigen::Vector2d start = ralf_ik(-3.58, 2.5);
   s.initial.theta = {start(0), start(1)};
   s.initial.delta.clear();
   s.contact.surfaces[0].in_contact = false;
@@ -269,15 +265,15 @@ double trapezoid(double t) {
 
 TEST(ForcePosition, MoveDownTheWallAtConstantForce) {
   const MultilinkPlant plant = ralf();
-  const Eigen::Vector2d qM = ik(-3.6, 2.5);
+  const Eigen::Vector2d qM = ralf_ik(-3.6, 2.5);
   ForcePositionGains g = seed_gains(36.55, true);
   ForcePosition probe(g);
   probe.reset(plant);
   const Eigen::VectorXd q0 = wall_equilibrium(plant, probe, qM);
   g.motion = [](double t, Eigen::Ref<Eigen::VectorXd> q, Eigen::Ref<Eigen::VectorXd> qd) {
-    q = ik(-3.6, 2.5 - trapezoid(t));
+    q = ralf_ik(-3.6, 2.5 - trapezoid(t));
     const double h = 1e-6;
-    qd = (ik(-3.6, 2.5 - trapezoid(t + h)) - ik(-3.6, 2.5 - trapezoid(t - h))) / (2 * h);
+    qd = (ralf_ik(-3.6, 2.5 - trapezoid(t + h)) - ralf_ik(-3.6, 2.5 - trapezoid(t - h))) / (2 * h);
   };
   ForcePosition law(g);
   const SimulationResult r = simulate(plant, wall_run(q0, 3.0), &law);

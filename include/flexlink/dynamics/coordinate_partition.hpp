@@ -67,6 +67,9 @@ class CoordinatePartition {
   //! so ζ̄ = H_cff⁻¹ a, a the q_f accelerations of (9) at (q_r, q_f = 0) with the rigid rates (q̇_f = 0, q̇_r1 from (7))
   //! under u and without the elastic force. `q_r` should put the tip on the surfaces at q_f = 0 (q̄_r1 = Ω(q̄_r2, 0)).
   Eigen::VectorXd slow_manifold(const VecRef& q_r, const VecRef& qd_r, const VecRef& u) const;
+  //! The matrices of the fast system (14) in contact at (q_r, q_f = 0): q̈_f = −H_cff ζ + G u, H_cff the q_f block of
+  //! M_c⁻¹ and G the q_f rows of M_c⁻¹B_cᵀ (B_cᵀ = TᵀBᵀ).
+  void fast_model(const VecRef& q, Eigen::MatrixXd& Hff, Eigen::MatrixXd& G) const;
   //! √eig(K_ff H_cff) at (q_r, q_f = 0) [rad/s], ascending: the fast system (14) in contact.
   Eigen::VectorXd fast_frequencies(const VecRef& q) const;
 
@@ -90,6 +93,9 @@ class CoordinatePartition {
   //! After evaluate(): λ into lam_.
   void solve_multipliers() const;
 };
+
+//! The same free: H_ff the q_f block of M⁻¹ and G the q_f rows of M⁻¹Bᵀ at (q_r, q_f = 0).
+void fast_model(const MultilinkPlant& plant, const VecRef& q, Eigen::MatrixXd& Hff, Eigen::MatrixXd& G);
 
 //! √eig(K_ff H_ff) at (q_r, q_f = 0) [rad/s], ascending: the unconstrained fast system (Siciliano-Book).
 Eigen::VectorXd fast_frequencies(const MultilinkPlant& plant, const VecRef& q);
