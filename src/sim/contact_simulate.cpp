@@ -11,6 +11,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
 #include "detail/format.hpp"
+#include "sim/detail/event_grid.hpp"
 #include "sim/detail/sundials.hpp"
 
 namespace flexlink::detail {
@@ -555,16 +556,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   // ---- events ----------------------------------------------------------------------------------------------------
   const double T = opt.duration;
   const long n_out = static_cast<long>(std::floor(T * opt.output_rate * (1.0 + 1e-12)));
-  std::vector<double> events = input.breakpoints(T);
-  if (controller && ctrl_rate > 0.0) {
-    const long n_ctrl = static_cast<long>(std::floor(T * ctrl_rate * (1.0 + 1e-12)));
-    for (long k = 1; k <= n_ctrl; ++k) events.push_back(k / ctrl_rate);
-  }
-  events.push_back(T);
-  std::sort(events.begin(), events.end());
-  std::vector<double> ev;
-  for (double e : events)
-    if (e > 0.0 && e <= T && (ev.empty() || e - ev.back() > 1e-12 * std::max(1.0, T))) ev.push_back(e);
+  const std::vector<double> ev = event_grid(input, 0.0, controller ? ctrl_rate : 0.0, T);
 
   SUNContext raw_ctx = nullptr;
   if (SUNContext_Create(nullptr, &raw_ctx) != 0) throw SolverError("SUNContext_Create failed", 0.0);

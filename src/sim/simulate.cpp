@@ -13,6 +13,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
 #include "sim/detail/contact_simulate.hpp"
+#include "sim/detail/event_grid.hpp"
 #include "sim/detail/sundials.hpp"
 
 namespace flexlink {
@@ -444,18 +445,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // ---- event grid: output times, controller samples, input breakpoints ----------------------------
   const double T = opt.duration;
   const long n_out = static_cast<long>(std::floor(T * opt.output_rate * (1.0 + 1e-12)));
-  std::vector<double> events = input.breakpoints(T);
-  for (double& e : events) e += in.delay;
-  if (controller && ctrl_rate > 0.0) {
-    const long n_ctrl = static_cast<long>(std::floor(T * ctrl_rate * (1.0 + 1e-12)));
-    for (long k = 1; k <= n_ctrl; ++k) events.push_back(k / ctrl_rate);
-  }
-  events.push_back(T);
-  std::sort(events.begin(), events.end());
-  // Merge events closer than a few ulps (e.g. k/rate_c == m/rate_out computed two ways).
-  std::vector<double> ev;
-  for (double e : events)
-    if (e > 0.0 && e <= T && (ev.empty() || e - ev.back() > 1e-12 * std::max(1.0, T))) ev.push_back(e);
+  const std::vector<double> ev = detail::event_grid(input, in.delay, controller ? ctrl_rate : 0.0, T);
 
   // ---- the path: exact discretisation where the plant between events is linear time-invariant under a held
   // torque, else CVODE ------------------------------------------------------------------------------------
