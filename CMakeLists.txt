@@ -50,13 +50,13 @@ add_library(flexlink::flexlink ALIAS flexlink)
 if(FLEXLINK_UNITY_BUILD)
   # One unity group per layer folder of src/ (a source outside the folders is compiled on its own): batches
   # that shift whenever a file is added would put unrelated files' internal names side by side.
-  # dynamics/multilink.cpp stays alone — test_multilink links its own allocation-checked copy over the
-  # library's, which must be an object of its own.
+  # dynamics/multilink.cpp and multilink_recursive.cpp stay alone — test_multilink links its own
+  # allocation-checked copies over the library's, which must be objects of their own.
   set_target_properties(flexlink PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   foreach(source ${FLEXLINK_SOURCES})
     file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR}/src ${source})
     get_filename_component(folder ${rel} DIRECTORY)
-    if(folder AND NOT rel STREQUAL "dynamics/multilink.cpp")
+    if(folder AND NOT rel MATCHES "^dynamics/multilink(_recursive)?\\.cpp$")
       set_source_files_properties(${source} PROPERTIES UNITY_GROUP ${folder})
     endif()
   endforeach()

@@ -43,12 +43,13 @@ if(FLEXLINK_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/apps.cmake)
 endif()
 
-# test_multilink compiles src/multilink.cpp a second time, into the test only, with EIGEN_RUNTIME_NO_MALLOC
+# test_multilink compiles src/dynamics/multilink*.cpp a second time, into the test only, with EIGEN_RUNTIME_NO_MALLOC
 # and Eigen's assertions on, so that Eigen::internal::set_is_malloc_allowed(false) really checks
 # MultilinkPlant's evaluation (in the library, built with NDEBUG, the check would be a no-op). Its
 # definitions take precedence over the static library's copy; the library itself is built unchanged.
 if(TARGET test_multilink)
-  target_sources(test_multilink PRIVATE ${PROJECT_SOURCE_DIR}/src/dynamics/multilink.cpp)
+  target_sources(test_multilink PRIVATE ${PROJECT_SOURCE_DIR}/src/dynamics/multilink.cpp
+                                        ${PROJECT_SOURCE_DIR}/src/dynamics/multilink_recursive.cpp)
   target_compile_definitions(test_multilink PRIVATE EIGEN_RUNTIME_NO_MALLOC)
   target_compile_options(test_multilink PRIVATE -UNDEBUG)
 endif()

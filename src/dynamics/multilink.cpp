@@ -231,6 +231,7 @@ void MultilinkPlant::build(std::vector<std::unique_ptr<ModalBasis>> bases) {
   jacobians(q0);
   assemble_inertia();
   Hc_ = w.H;
+  build_recursion();
 }
 
 int MultilinkPlant::check_link(int link) const {
@@ -823,6 +824,18 @@ void MultilinkPlant::coulomb_torques(const VecRef& qd, VecOut tau) const {
 }
 
 void MultilinkPlant::forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+  if (approx_ == InertiaApproximation::Exact)
+    recursive_forward_dynamics(q, qd, u, qdd);
+  else
+    forward_dynamics_dense(q, qd, u, qdd);
+}
+
+void MultilinkPlant::throw_singular(const VecRef& q) const {
+  throw InputError("multilink model: the inertia matrix H(q) is not positive definite at q = " + format_vector(q) +
+                   " (links, hubs or payload without mass or inertia?)");
+}
+
+void MultilinkPlant::forward_dynamics_dense(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
   check_sizes(q);
   check_sizes(qd);
   if (u.size() != n_ || qdd.size() != nq_)
@@ -851,9 +864,7 @@ void MultilinkPlant::forward_dynamics(const VecRef& q, const VecRef& qd, const V
     const double lmin = w.llt.matrixLLT().diagonal().minCoeff();
     ok = lmin * lmin > kPivotTolerance * w.H.diagonal().maxCoeff();
   }
-  if (!ok)
-    throw InputError("multilink model: the inertia matrix H(q) is not positive definite at q = " + format_vector(q) +
-                     " (links, hubs or payload without mass or inertia?)");
+  if (!ok) throw_singular(q);
   qdd = w.rhs;
   w.llt.solveInPlace(qdd);
 }

@@ -28,6 +28,9 @@ namespace {
 enum class Mode { Free, Partitioned, Dae };
 
 constexpr double kBounceSpeed = 1e-4;  // [m/s] a restitution impact slower than this is plastic (no Zeno chatter)
+// [m/s] a make this slow whose multiplier would pull at once is a graze, not an impact: right after a break the
+// gap starts within rounding of 0 with a normal speed of ~1e-11 m/s and may dip below 0 before it opens
+constexpr double kGrazeSpeed = 1e-7;
 
 // The run's state and everything the right-hand sides need.
 struct ContactRun {
@@ -661,6 +664,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
       r.on[k] = 0;
       r.set_active();
       e.stayed = false;
+      if (-vn < kGrazeSpeed) return;  // a graze (e.g. the gap's rounding just after a break): no event
     }
     result.contact_events.push_back(e);
   };

@@ -1,6 +1,8 @@
 // Multilink dynamics figures (issue #4): H, c, g and forward dynamics for (a) 1 link × 3 modes,
-// (b) RALF 2 links × 2 pinned-pinned modes, (c) 6 links × 3 modes. Targets: RALF forward dynamics < 1 µs,
-// 6 × 3 < 10 µs.
+// (b) RALF 2 links × 2 pinned-pinned modes, (c) 6 links × 3 modes (24 coordinates), and for issue #16 item 3
+// (d) 12 × 3 (48) and (e) 24 × 3 (96 coordinates): the O(n) recursion (ForwardDynamics) against the dense
+// H(q) and Cholesky (ForwardDynamicsDense). Targets: RALF forward dynamics < 1 µs, 6 × 3 < 10 µs; the
+// recursion ≤ 0.5× Pinocchio's ABA on as many revolute joints (scripts/bench_peers.sh) at 24 and 96.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -15,7 +17,7 @@ namespace {
 ArmSpec arm_of(int which) {
   if (which == 1) return load_scenario(std::string(FLEXLINK_SOURCE_DIR) + "/data/scenarios/ralf_rocco_book.yaml").arm;
   ArmSpec arm;
-  const int n = which == 0 ? 1 : 6;
+  const int n = which == 0 ? 1 : which == 2 ? 6 : which == 3 ? 12 : 24;
   for (int i = 0; i < n; ++i) {
     LinkSpec l;
     l.length = 0.5;
@@ -47,7 +49,7 @@ struct Fixture {
   Eigen::VectorXd q, qd, qdd, out, u;
   Eigen::MatrixXd H;
 };
-const char* kNames[] = {"1x3", "RALF_2x2", "6x3"};
+const char* kNames[] = {"1x3", "RALF_2x2", "6x3", "12x3", "24x3"};
 }  // namespace
 
 static void InertiaMatrix(benchmark::State& state) {
@@ -82,7 +84,16 @@ static void ForwardDynamics(benchmark::State& state) {
     benchmark::DoNotOptimize(f.qdd.data());
   }
 }
-BENCHMARK(InertiaMatrix)->DenseRange(0, 2);
-BENCHMARK(CoriolisVector)->DenseRange(0, 2);
-BENCHMARK(GravityVector)->DenseRange(0, 2);
-BENCHMARK(ForwardDynamics)->DenseRange(0, 2);
+static void ForwardDynamicsDense(benchmark::State& state) {
+  Fixture f(static_cast<int>(state.range(0)));
+  state.SetLabel(kNames[state.range(0)]);
+  for (auto _ : state) {
+    f.plant.forward_dynamics_dense(f.q, f.qd, f.u, f.qdd);
+    benchmark::DoNotOptimize(f.qdd.data());
+  }
+}
+BENCHMARK(InertiaMatrix)->DenseRange(0, 4);
+BENCHMARK(CoriolisVector)->DenseRange(0, 4);
+BENCHMARK(GravityVector)->DenseRange(0, 4);
+BENCHMARK(ForwardDynamics)->DenseRange(0, 4);
+BENCHMARK(ForwardDynamicsDense)->DenseRange(0, 4);

@@ -868,3 +868,63 @@ TEST(Multilink, StiffeningAndApproximationsDoNotAllocate) {
   }
 }
 #endif
+
+// ---- the O(n) recursion (issue #16 item 3) ----------------------------------------------------------------
+
+namespace {
+
+// Six links of every basis kind the multilink model takes, with different lengths, densities, hubs, mode
+// counts and damping, joint friction on every joint.
+ArmSpec mixed_six() {
+  const BasisKind kinds[] = {BasisKind::Unconstrained, BasisKind::PinnedFree, BasisKind::Constrained,
+                             BasisKind::Polynomial,    BasisKind::Fem,        BasisKind::PinnedPinned};
+  ArmSpec arm;
+  for (int i = 0; i < 6; ++i)
+    arm.links.push_back(make_link(0.5 - 0.05 * i, 1.4 - 0.15 * i, 12.0 - 1.5 * i, 0.3 - 0.04 * i, 0.01 / (i + 1), kinds[i],
+                                  1 + i % 3, 0.02));
+  arm.joints.resize(6);
+  for (auto& j : arm.joints) j.friction = {0.02, 0.01, 0.02};
+  arm.payload = {0.15, 8e-4};
+  arm.gravity = {1.0, -9.8};
+  return arm;
+}
+
+}  // namespace
+
+// forward_dynamics (the articulated-body recursion) equals forward_dynamics_dense (H(q) assembled and factorised)
+// on random states of 1-, 2-, 3- and 6-link arms with mixed bases, each with and without gravity, geometric
+// stiffening and payload, torques and friction on: max |Δq̈| ≤ 1e-10 |q̈|∞ (rounding of two different
+// algorithms; the dense path alone is checked against the numerical Lagrangian above).
+TEST(Multilink, RecursiveForwardDynamicsEqualsDense) {
+  ArmSpec one;
+  one.links.push_back(make_link(0.7, 1.1, 9.0, 0.4, 0.02, BasisKind::Unconstrained, 4, 0.01));
+  one.joints.resize(1);
+  one.payload = {0.3, 2e-3};
+  one.gravity = {0.0, -9.81};
+  ArmSpec two = two_link(BasisKind::PinnedPinned, 2, 0.02);
+  two.links[1].modes.basis = BasisKind::Unconstrained;
+  double worst = 0.0;
+  int cases = 0;
+  for (const ArmSpec& base : {one, two, three_link(), mixed_six()})
+    for (int variant = 0; variant < 8; ++variant) {
+      ArmSpec arm = base;
+      if (variant & 1) arm.gravity = Eigen::Vector2d::Zero();
+      arm.geometric_stiffening = (variant & 2) != 0;
+      if (variant & 4) arm.payload = {};
+      const MultilinkPlant p(arm);
+      Rng rng(11 + variant);
+      for (int trial = 0; trial < 5; ++trial) {
+        const Eigen::VectorXd q = random_q(p, rng, 0.05), qd = random_qd(p, rng);
+        Eigen::VectorXd u(p.joints()), fast(p.dofs()), dense(p.dofs());
+        for (int j = 0; j < p.joints(); ++j) u(j) = 0.5 * rng();
+        p.forward_dynamics(q, qd, u, fast);
+        p.forward_dynamics_dense(q, qd, u, dense);
+        const double err = (fast - dense).cwiseAbs().maxCoeff() / dense.cwiseAbs().maxCoeff();
+        EXPECT_LE(err, 1e-10) << arm.links.size() << " links, variant " << variant << ", trial " << trial;
+        worst = std::max(worst, err);
+        ++cases;
+      }
+    }
+  EXPECT_EQ(cases, 4 * 8 * 5);
+  figure("recursive_vs_dense_max_rel", worst);
+}

@@ -52,6 +52,18 @@
 /// (O(n) derivative assemblies), T̃ = ½q̇ᵀH̃q̇, U unchanged: each is again a Lagrangian model. (b) and (c)
 /// keep H̃ positive definite only near the straight arm on two or more links (see InertiaApproximation).
 ///
+/// O(n) forward dynamics (exact model, src/dynamics/multilink_recursive.cpp): link i with its hub is one
+/// body with coordinates χ_i = (r_i, α_i, δ_i) and, in them, T_i = ½χ̇ᵀM_i(α_i, δ_i)χ̇ (the blocks above:
+/// m I, R S σ_loc, R ∂σ_loc/∂δ; A + I_h, b + I_hφ'(0), C + I_hφ'(0)φ'(0)ᵀ) and Lagrange force M_iχ̈ + b_i.
+/// The chain is χ_{i+1} = f_i(χ_i) + S ν_{i+1} with ν_i = (θ_i, δ_i) the coordinates of q that body i adds
+/// and f_i touching only (r, α) (r_{i+1} = r_i + R(α_i)e_i(δ_i), α_{i+1} = α_i + φ_i'(ℓ)ᵀδ_i + θ_{i+1}), so
+/// only a 2 × 2 articulated inertia on r (its α row vanishes: the joint turns freely) and a 3-vector pass
+/// from a body to its parent: a tip-to-base sweep I^A_i = M_i + P̂ᵀ I^a_{i+1} P̂, D_i = I^A_i(ν, ν) = LLᵀ,
+/// I^a_i = I^A_i(r, r) − VᵀV with V = L⁻¹I^A_i(ν, r), then a base-to-tip sweep for the body's absolute
+/// (α̈_i, δ̈_i) = D_i⁻¹(τ_i − p^A_i(ν) − I^A_i(ν, r) r̈_i) and θ̈_i = α̈_i − (α̈_{i−1} + φ_{i−1}'(ℓ)ᵀδ̈_{i−1}) (the
+/// articulated-body algorithm of Featherstone with the joint space of body i widened to (θ_i, δ_i));
+/// gravity is the base accelerating by −g_0, the payload a body without coordinates. O(n·(3 + n_e)³) flops.
+///
 /// Model/Workspace split: the constructor computes everything that does not depend on q (bases, modal
 /// integrals, index maps, the frame-angle vectors a_i, the constant part of H, K, D, Bᵀ); evaluation
 /// writes only into preallocated `mutable` scratch buffers and does not allocate. Hence one
@@ -84,9 +96,14 @@ class MultilinkPlant final : public Plant {
   const ArmSpec& arm() const override { return arm_; }
   const ModalBasis& basis(int link) const override { return *links_[check_link(link)].basis; }
 
-  //! q̈ = H⁻¹(Bᵀ(u + τ_c) − c − g − Dq̇ − Kq) (6.77) by an in-place Cholesky factorisation of H(q);
-  //! InputError naming q when H(q) is not (numerically) positive definite.
+  //! q̈ of (6.77) in O(n) by the articulated-body recursion over the links (below); with a Property 6.4
+  //! approximation, forward_dynamics_dense(). InputError naming q when H(q) is not (numerically) positive
+  //! definite.
   void forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const override;
+  //! q̈ = H⁻¹(Bᵀ(u + τ_c) − c − g − Dq̇ − Kq) (6.77) with H(q) assembled (O(n·nq²)) and factorised by an
+  //! in-place Cholesky (O(nq³)): the reference the recursion is tested against, and the path of the
+  //! Property 6.4 approximations.
+  void forward_dynamics_dense(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
   //! T(q, q̇) = Σ T_hi + Σ T_li + T_p (6.62)-(6.65), from the velocities (not from H).
   double kinetic_energy(const VecRef& q, const VecRef& qd) const override;
   //! U(q) = ½δᵀKδ + U_g(q) (6.68)-(6.72), (6.76).
@@ -188,6 +205,8 @@ class MultilinkPlant final : public Plant {
     Eigen::MatrixXd G_tip, G_rho;  // symmetrised G(ℓ), G_ρ (stiffening)
     Eigen::MatrixXd P, Q;          // ForeshorteningIntegrals (stiffening)
     std::vector<double> panel_ends, gl_x, gl_w;  // quadrature of G(x)δ on [0, x]: panels, rule on [−1, 1]
+    Eigen::MatrixXd D_nu;      // (1 + n_e)²: D on (θ_i, δ_i) (D couples nothing else)
+    Eigen::MatrixXd K_nu;      // n_e²: K on δ_i
   };
   ArmSpec arm_;
   int n_ = 0, nq_ = 0, ne_max_ = 0;
@@ -228,6 +247,21 @@ class MultilinkPlant final : public Plant {
       double dA = 0.0;
     };
     std::vector<Relative> rel;
+    //! Per body (link and hub), the recursion of recursive_forward_dynamics: m = 3 + n_e rows (r, α, δ),
+    //! k = 1 + n_e of them (α, δ) the body's own.
+    struct Body {
+      Eigen::MatrixXd IA;               // m × m: M_i, then the articulated inertia I^A_i
+      Eigen::VectorXd pA;               // m: b_i, then p^A_i
+      Eigen::Matrix<double, 3, Eigen::Dynamic> P;  // 3 × m: ∂(r, α)_{i+1}/∂χ_i (the child's base)
+      Eigen::Matrix<double, 2, Eigen::Dynamic> X;  // 2 × m: I^a_{i+1} P̂_r
+      Eigen::Vector3d c;                // (r̈, α̈)_{i+1} at χ̈_i = 0, ν̈_{i+1} = 0: the velocity products
+      Eigen::Matrix2d Ia;               // I^a_i on r (its α row and column vanish: the joint turns freely)
+      Eigen::Vector3d pa;               // p^a_i: on r, and τ_i(θ) on α
+      Eigen::Matrix<double, Eigen::Dynamic, 3> Vz;  // k × 3: L⁻¹(I^A_i(ν, r), τ_i − p^A_i(ν)), D_i = LLᵀ
+      Eigen::VectorXd tau, acc;         // k: τ_i; (α̈_i, δ̈_i)
+      Eigen::LLT<Eigen::MatrixXd> llt;  // of D_i = I^A_i(ν, ν)
+    };
+    std::vector<Body> body;
   };
   mutable Workspace ws_;
 
@@ -261,6 +295,12 @@ class MultilinkPlant final : public Plant {
   //! p̈ of link `link`'s tip as r̈_link (`base`, world frame) plus (lx, ly) in link `link`'s frame.
   void link_tip_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd, Eigen::Vector2d& base,
                              double& lx, double& ly) const;
+  //! forward_dynamics of the exact model by the recursion (multilink_recursive.cpp); after nothing.
+  void recursive_forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
+  //! Sizes the recursion's per-body buffers and D_ν of each link (end of build()).
+  void build_recursion();
+  //! InputError naming q: H(q) not positive definite.
+  [[noreturn]] void throw_singular(const VecRef& q) const;
 };
 
 }  // namespace flexlink
