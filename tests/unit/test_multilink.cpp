@@ -580,9 +580,11 @@ TEST(MultilinkDeathTest, MallocCheckIsLive) {
       "heap allocation is forbidden");
 }
 
-// forward_dynamics (and the other per-step evaluations) of the 2 × 2 and 6 × 3 arms with malloc forbidden.
+// forward_dynamics (and the other per-step evaluations) of the 2 × 2, 2 × 8 and 6 × 3 arms with malloc forbidden.
 TEST(Multilink, EvaluationDoesNotAllocate) {
-  for (const ArmSpec& arm : {two_link(BasisKind::Unconstrained, 2), chain(6, 3), three_link()}) {
+  // two_link(…, 8): links with more than 6 modes take the recursion's dynamic-size path
+  for (const ArmSpec& arm : {two_link(BasisKind::Unconstrained, 2), two_link(BasisKind::Unconstrained, 8), chain(6, 3),
+                             three_link()}) {
     ArmSpec a = arm;
     for (auto& j : a.joints) j.friction = {0.01, 0.01, 0.01};
     const MultilinkPlant p(a);
@@ -893,16 +895,19 @@ ArmSpec mixed_six() {
 
 // forward_dynamics (the articulated-body recursion) equals forward_dynamics_dense (H(q) assembled and factorised)
 // on random states of 1-, 2-, 3- and 6-link arms with mixed bases, each with and without gravity, geometric
-// stiffening and payload, torques and friction on: max |Δq̈| ≤ 1e-10 |q̈|∞ (rounding of two different
+// stiffening and payload, torques and friction on (1 to 8 modes a link: the fixed-size paths and the dynamic one):
+// max |Δq̈| ≤ 1e-10 |q̈|∞ (rounding of two different
 // algorithms; the dense path alone is checked against the numerical Lagrangian above).
 TEST(Multilink, RecursiveForwardDynamicsEqualsDense) {
   ArmSpec one;
-  one.links.push_back(make_link(0.7, 1.1, 9.0, 0.4, 0.02, BasisKind::Unconstrained, 4, 0.01));
+  one.links.push_back(make_link(0.7, 1.1, 9.0, 0.4, 0.02, BasisKind::Unconstrained, 8, 0.01));  // > 6: the dynamic-size path
   one.joints.resize(1);
   one.payload = {0.3, 2e-3};
   one.gravity = {0.0, -9.81};
   ArmSpec two = two_link(BasisKind::PinnedPinned, 2, 0.02);
   two.links[1].modes.basis = BasisKind::Unconstrained;
+  two.links[1].modes.count = 5;
+  two.links[1].modes.damping_ratio.assign(5, 0.02);
   double worst = 0.0;
   int cases = 0;
   for (const ArmSpec& base : {one, two, three_link(), mixed_six()})

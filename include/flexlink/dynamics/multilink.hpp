@@ -62,7 +62,8 @@
 /// I^a_i = I^A_i(r, r) − VᵀV with V = L⁻¹I^A_i(ν, r), then a base-to-tip sweep for the body's absolute
 /// (α̈_i, δ̈_i) = D_i⁻¹(τ_i − p^A_i(ν) − I^A_i(ν, r) r̈_i) and θ̈_i = α̈_i − (α̈_{i−1} + φ_{i−1}'(ℓ)ᵀδ̈_{i−1}) (the
 /// articulated-body algorithm of Featherstone with the joint space of body i widened to (θ_i, δ_i));
-/// gravity is the base accelerating by −g_0, the payload a body without coordinates. O(n·(3 + n_e)³) flops.
+/// gravity is the base accelerating by −g_0, the payload a body without coordinates. O(n·(3 + n_e)³) flops;
+/// links of 1 to 6 modes run at fixed size (Eigen unrolls the small products and factorisations).
 ///
 /// Model/Workspace split: the constructor computes everything that does not depend on q (bases, modal
 /// integrals, index maps, the frame-angle vectors a_i, the constant part of H, K, D, Bᵀ); evaluation
@@ -250,7 +251,7 @@ class MultilinkPlant final : public Plant {
     //! Per body (link and hub), the recursion of recursive_forward_dynamics: m = 3 + n_e rows (r, α, δ),
     //! k = 1 + n_e of them (α, δ) the body's own.
     struct Body {
-      Eigen::MatrixXd IA;               // m × m: M_i, then the articulated inertia I^A_i
+      Eigen::MatrixXd IA;               // m × m: M_i, then I^A_i, then L of D_i = LLᵀ in its (ν, ν) corner
       Eigen::VectorXd pA;               // m: b_i, then p^A_i
       Eigen::Matrix<double, 3, Eigen::Dynamic> P;  // 3 × m: ∂(r, α)_{i+1}/∂χ_i (the child's base)
       Eigen::Matrix<double, 2, Eigen::Dynamic> X;  // 2 × m: I^a_{i+1} P̂_r
@@ -259,7 +260,7 @@ class MultilinkPlant final : public Plant {
       Eigen::Vector3d pa;               // p^a_i: on r, and τ_i(θ) on α
       Eigen::Matrix<double, Eigen::Dynamic, 3> Vz;  // k × 3: L⁻¹(I^A_i(ν, r), τ_i − p^A_i(ν)), D_i = LLᵀ
       Eigen::VectorXd tau, acc;         // k: τ_i; (α̈_i, δ̈_i)
-      Eigen::LLT<Eigen::MatrixXd> llt;  // of D_i = I^A_i(ν, ν)
+      Eigen::LLT<Eigen::MatrixXd> llt;  // of D_i when n_e > 6 (up to 6, a fixed-size one on the stack)
     };
     std::vector<Body> body;
   };
