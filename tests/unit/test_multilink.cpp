@@ -1,7 +1,8 @@
 // The planar n-link flexible arm (6.55)-(6.78): Properties 6.1-6.2, numerical Lagrangian, energy, the
-// one-link and rigid two-link limits, Theorem 6.1, singular H, no allocation in forward dynamics.
+// one-link and rigid two-link limits, Theorem 6.1, singular H, no allocation in forward dynamics, the O(n)
+// recursion against the dense path.
 //
-// This target also compiles src/multilink.cpp itself with EIGEN_RUNTIME_NO_MALLOC and assertions on
+// This target also compiles src/dynamics/multilink*.cpp itself with EIGEN_RUNTIME_NO_MALLOC and assertions on
 // (tests/CMakeLists.txt), so that Eigen::internal::set_is_malloc_allowed(false) really checks it.
 #include <gtest/gtest.h>
 

@@ -296,7 +296,7 @@ class MultilinkPlant final : public Plant {
   //! p̈ of link `link`'s tip as r̈_link (`base`, world frame) plus (lx, ly) in link `link`'s frame.
   void link_tip_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd, Eigen::Vector2d& base,
                              double& lx, double& ly) const;
-  //! forward_dynamics of the exact model by the recursion (multilink_recursive.cpp); after nothing.
+  //! forward_dynamics of the exact model by the recursion (multilink_recursive.cpp); needs no earlier call.
   void recursive_forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
   //! Sizes the recursion's per-body buffers and D_ν of each link (end of build()).
   void build_recursion();
