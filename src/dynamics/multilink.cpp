@@ -34,9 +34,6 @@ std::vector<std::unique_ptr<ModalBasis>> default_bases(const ArmSpec& arm) {
   return bases;
 }
 
-// Relative size of the smallest Cholesky pivot below which H(q) counts as singular.
-constexpr double kPivotTolerance = 1e-13;
-
 }  // namespace
 
 MultilinkPlant::MultilinkPlant(const ArmSpec& arm) : MultilinkPlant(arm, default_bases(with_rotor_inertia(arm))) {}
@@ -830,17 +827,21 @@ void MultilinkPlant::forward_dynamics(const VecRef& q, const VecRef& qd, const V
     forward_dynamics_dense(q, qd, u, qdd);
 }
 
+void MultilinkPlant::check_forward_sizes(const VecRef& q, const VecRef& qd, const VecRef& u, const VecOut& qdd) const {
+  check_sizes(q);
+  check_sizes(qd);
+  if (u.size() != n_ || qdd.size() != nq_)
+    throw InputError("forward_dynamics: u has " + std::to_string(u.size()) + " entries (expected " + std::to_string(n_) +
+                     "), q̈ has " + std::to_string(qdd.size()) + " (expected " + std::to_string(nq_) + ")");
+}
+
 void MultilinkPlant::throw_singular(const VecRef& q) const {
   throw InputError("multilink model: the inertia matrix H(q) is not positive definite at q = " + format_vector(q) +
                    " (links, hubs or payload without mass or inertia?)");
 }
 
 void MultilinkPlant::forward_dynamics_dense(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
-  check_sizes(q);
-  check_sizes(qd);
-  if (u.size() != n_ || qdd.size() != nq_)
-    throw InputError("forward_dynamics: u has " + std::to_string(u.size()) + " entries (expected " + std::to_string(n_) +
-                     "), q̈ has " + std::to_string(qdd.size()) + " (expected " + std::to_string(nq_) + ")");
+  check_forward_sizes(q, qd, u, qdd);
   Workspace& w = ws_;
   pose(q);
   jacobians(q);

@@ -1,18 +1,11 @@
 // MultilinkPlant's O(n) forward dynamics: the articulated-body recursion of multilink.hpp ("O(n) forward
 // dynamics"), on the same kinematics and energies as the dense H(q), c, g of multilink.cpp.
-#include <cmath>
-#include <string>
 #include <type_traits>
 
 #include "flexlink/dynamics/multilink.hpp"
-#include "flexlink/error.hpp"
 
 namespace flexlink {
 namespace {
-
-// Relative size of the smallest Cholesky pivot of a D_i below which H(q) counts as singular (the dense path's
-// test on H's own factor).
-constexpr double kPivotTolerance = 1e-13;
 
 //! n + k at compile time, Eigen::Dynamic staying Dynamic.
 constexpr int plus(int n, int k) { return n == Eigen::Dynamic ? Eigen::Dynamic : n + k; }
@@ -64,11 +57,7 @@ void MultilinkPlant::build_recursion() {
 }
 
 void MultilinkPlant::recursive_forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
-  check_sizes(q);
-  check_sizes(qd);
-  if (u.size() != n_ || qdd.size() != nq_)
-    throw InputError("forward_dynamics: u has " + std::to_string(u.size()) + " entries (expected " + std::to_string(n_) +
-                     "), q̈ has " + std::to_string(qdd.size()) + " (expected " + std::to_string(nq_) + ")");
+  check_forward_sizes(q, qd, u, qdd);
   Workspace& w = ws_;
   pose(q);
   using Eigen::Map;

@@ -269,6 +269,11 @@ class MultilinkPlant final : public Plant {
   void build(std::vector<std::unique_ptr<ModalBasis>> bases);
   int check_link(int link) const;
   void check_sizes(const VecRef& q) const;
+  //! check_sizes(q), check_sizes(q̇), u of n, q̈ of nq: the arguments of either forward dynamics.
+  void check_forward_sizes(const VecRef& q, const VecRef& qd, const VecRef& u, const VecOut& qdd) const;
+  //! Relative size of the smallest Cholesky pivot (of H, or of a D_i in the recursion) below which H(q)
+  //! counts as singular.
+  static constexpr double kPivotTolerance = 1e-13;
   //! Per-link deflection scalars, frame angles, joint positions.
   void pose(const VecRef& q) const;
   //! After pose(): ϱδ, Jt (and Jts), U.
