@@ -98,8 +98,8 @@ TEST(Lqr, CareMatchesClosedForms) {
 }
 
 TEST(Lqr, CareOnTheDeLucaPanzerArmAgreesWithTheHamiltoniansEigenvectors) {
-  // The 8-state linearisation (3 modes, 1 % damping) with the weights of the shipped scenario: the Riccati residual
-  // (relative to ‖Q‖) and the P of an independent computation (the Hamiltonian's stable eigenvectors, EigenSolver).
+  // The 8-state linearisation (3 modes, 1 % damping) with the weights of the shipped scenario: the Riccati equation's
+  // normwise backward error and the P of an independent computation (the Hamiltonian's stable eigenvectors, EigenSolver).
   const auto plant = make_plant(test::deluca_panzer(3, BasisKind::Unconstrained, 0.01));
   const Linearization lin = linearize(*plant, Eigen::VectorXd::Zero(4));
   Eigen::VectorXd w(8);
@@ -107,12 +107,14 @@ TEST(Lqr, CareOnTheDeLucaPanzerArmAgreesWithTheHamiltoniansEigenvectors) {
   const Eigen::MatrixXd Q = w.asDiagonal(), R = Eigen::MatrixXd::Identity(1, 1);
   const Eigen::MatrixXd P = care(lin.A, lin.B, Q, R);
   const Eigen::MatrixXd residual = lin.A.transpose() * P + P * lin.A - P * lin.B * lin.B.transpose() * P + Q;
-  // relative to the equation's largest term (AᵀP, PBR⁻¹BᵀP or Q): a backward error
-  const double scale = std::max({(lin.A.transpose() * P).cwiseAbs().maxCoeff(),
-                                 (P * lin.B * lin.B.transpose() * P).cwiseAbs().maxCoeff(), Q.cwiseAbs().maxCoeff()});
-  RecordProperty("care_relative_residual", std::to_string(residual.cwiseAbs().maxCoeff() / scale));
-  // measured 1.1e-9 (4.1e-9 before the Newton steps): the weights span 1e-2..1e6
-  EXPECT_LT(residual.cwiseAbs().maxCoeff() / scale, 2e-9);
+  // The normwise backward error ‖Res‖_F / (2‖A‖‖P‖ + ‖P‖²‖BR⁻¹Bᵀ‖ + ‖Q‖) (Frobenius): round-off alone gives
+  // ~n ε = 2e-15 for n = 8; measured 2.8e-17 (Intel Xeon) after the Newton steps. The entrywise residual relative
+  // to the largest term, asserted here before, is not a backward error: the terms cancel to 1e-9 of themselves,
+  // and where they do depended on the LAPACK build (1.1e-9 on one machine, 4.0e-9 on another).
+  const Eigen::MatrixXd G = lin.B * lin.B.transpose();
+  const double scale = 2.0 * lin.A.norm() * P.norm() + P.norm() * P.norm() * G.norm() + Q.norm();
+  RecordProperty("care_backward_error", std::to_string(residual.norm() / scale));
+  EXPECT_LT(residual.norm() / scale, 1e-14);
   Eigen::MatrixXd H(16, 16);
   H << lin.A, -lin.B * lin.B.transpose(), -Q, -lin.A.transpose();
   const Eigen::EigenSolver<Eigen::MatrixXd> es(H);
