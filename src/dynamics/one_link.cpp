@@ -46,6 +46,8 @@ OneLinkPlant::OneLinkPlant(const ArmSpec& spec) : arm_(with_rotor_inertia(spec))
   gravity_modal_ = mi_.mu + Mp * mi_.phi_tip;
   rhs_.resize(dofs());
   phi_.resize(n, 4);
+  tip_phi_.resize(n, 4);
+  basis_->evaluate(basis_->length(), tip_phi_);
 }
 
 double OneLinkPlant::coulomb_torque(double hub_rate) const {
@@ -83,26 +85,30 @@ double OneLinkPlant::potential_energy(const VecRef& q) const {
   return 0.5 * q.dot(lin_.K * q) + ug;
 }
 
+const Eigen::MatrixXd& OneLinkPlant::shapes_at(double x) const {
+  if (x == basis_->length()) return tip_phi_;
+  if (!(x == phi_x_)) basis_->evaluate(x, phi_), phi_x_ = x;
+  return phi_;
+}
+
 Eigen::Vector2d OneLinkPlant::point_position(int, double x, const VecRef& q) const {
-  basis_->evaluate(x, phi_);
-  const double w = phi_.col(0).dot(q.tail(q.size() - 1));
+  const double w = shapes_at(x).col(0).dot(q.tail(q.size() - 1));
   const double c = std::cos(q(0)), s = std::sin(q(0));
   return {x * c - w * s, x * s + w * c};  // (6.1)
 }
 
 double OneLinkPlant::curvature(int, double x, const VecRef& q) const {
-  basis_->evaluate(x, phi_);
-  return phi_.col(2).dot(q.tail(q.size() - 1));
+  return shapes_at(x).col(2).dot(q.tail(q.size() - 1));
 }
 
 double OneLinkPlant::tip_normal_acceleration(int, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
   // p = R(θ)(ℓ, w)ᵀ ⇒ in the link frame p̈ = (−θ̈w − θ̇²ℓ − 2θ̇ẇ, θ̈ℓ − θ̇²w + ẅ); the tip normal is
   // (−w', 1)/√(1 + w'²) in that frame (w' the tip slope).
   const double l = basis_->length();
-  basis_->evaluate(l, phi_);
+  const Eigen::MatrixXd& phi = tip_phi_;
   const int n = basis_->size();
-  const double w = phi_.col(0).dot(q.tail(n)), wd = phi_.col(0).dot(qd.tail(n)), wdd = phi_.col(0).dot(qdd.tail(n));
-  const double slope = phi_.col(1).dot(q.tail(n));
+  const double w = phi.col(0).dot(q.tail(n)), wd = phi.col(0).dot(qd.tail(n)), wdd = phi.col(0).dot(qdd.tail(n));
+  const double slope = phi.col(1).dot(q.tail(n));
   const double th_d = qd(0), th_dd = qdd(0);
   const double ax = -th_dd * w - th_d * th_d * l - 2.0 * th_d * wd;
   const double ay = th_dd * l - th_d * th_d * w + wdd;

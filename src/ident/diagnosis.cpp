@@ -99,16 +99,22 @@ struct Fitter {
     auto* f = static_cast<Fitter*>(data);
     return f->objective(std::vector<double>(x, x + n));
   }
+  // The optimiser's first step in parameter i from z (search coordinates): a tenth of the interval, or half the
+  // distance from 0, at most 0.45 of the interval (0.7 in log scale).
+  double initial_step(std::size_t i, double z) const {
+    if (params[i]->log_scale) return 0.7;
+    const double range = to_search(*params[i], params[i]->upper) - to_search(*params[i], params[i]->lower);
+    return std::min(std::max(0.1 * range, 0.5 * std::abs(z)), 0.45 * range);
+  }
   void minimise(std::vector<double> x0, int max_eval) {
     const unsigned n = static_cast<unsigned>(params.size());
     nlopt_opt opt = nlopt_create(n == 1 ? NLOPT_LN_COBYLA : NLOPT_LN_BOBYQA, n);
     std::vector<double> lb(n), ub(n), step(n);
     for (unsigned i = 0; i < n; ++i) {
-      lb[i] = to_search(*params[i], params[i]->log_scale ? params[i]->lower : params[i]->lower);
+      lb[i] = to_search(*params[i], params[i]->lower);
       ub[i] = to_search(*params[i], params[i]->upper);
       x0[i] = std::clamp(x0[i], lb[i], ub[i]);
-      step[i] = params[i]->log_scale ? 0.7 : std::max(0.1 * (ub[i] - lb[i]), 0.5 * std::abs(x0[i]));
-      step[i] = std::min(step[i], 0.45 * (ub[i] - lb[i]));
+      step[i] = initial_step(i, x0[i]);
     }
     nlopt_set_lower_bounds(opt, lb.data());
     nlopt_set_upper_bounds(opt, ub.data());
@@ -341,7 +347,9 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   };
   P.mode = mode;
   variances();
+  const auto t_nominal = std::chrono::steady_clock::now();
   Channels nominal_sim = P.run(nominal);
+  const double nominal_replay_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_nominal).count();
   if (opt.replay == ReplayMode::Auto && mode == ReplayMode::OpenLoop) {
     double worst = 0.0;
     for (std::size_t c = 0; c < nominal.sensors.size() && c < P.channels.size(); ++c)
@@ -402,15 +410,21 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     } else {
       if (start.size() == np) f.minimise(start, opt.max_evaluations);
       // a second start from the typical value when there was no first, or when the first fell well short of
-      // what the screening promised (a non-convex fit)
-      if (start.size() != np || (screening >= 0.1 && f.best_J > J0 * (1.0 - 0.5 * screening)))
+      // what the screening promised (a non-convex fit) — in 1-D not when the typical value lies within the
+      // first fit's initial step, which probed it already
+      const bool probed = start.size() == 1 && std::abs(guess[0] - start[0]) <= f.initial_step(0, start[0]);
+      if (start.size() != np || (screening >= 0.1 && f.best_J > J0 * (1.0 - 0.5 * screening) && !probed))
         f.minimise(guess, opt.max_evaluations);
       // Multi-start where a replay is cheap (the exact discretisation applies): a grid of 5 points per
-      // parameter (4 per parameter in 2-D) across its search interval (log-spaced for the log-scale ones), 15 replays each.
+      // parameter (4 per parameter in 2-D) across its search interval (log-spaced for the log-scale ones), one
+      // replay each; local fits of 15 replays from the best grid points (2 in 1-D, 3 in 2-D), then a polish of
+      // the best point found. (A local fit from every grid point, as before, found the same minima on the proof
+      // recordings at twice the replays: most starts fall into the basin the screening's start already found.)
       if (np <= 2 && P.fast && P.mode != ReplayMode::MultipleShooting &&
           detail::LinearReplay::make(replay_scenario(f.model(guess), *P.rec, P.mode), *P.rec)) {
         const int per = np == 1 ? 5 : 4;
         const int total = np == 1 ? per : per * per;
+        std::vector<std::pair<double, std::vector<double>>> grid;
         for (int g = 0; g < total; ++g) {
           std::vector<double> x0(np);
           int rem = g;
@@ -419,13 +433,18 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
             x0[i] = lo + (hi - lo) * (0.5 + static_cast<double>(rem % per)) / per;
             rem /= per;
           }
-          f.minimise(x0, 15);
+          grid.emplace_back(f.objective(x0), x0);
         }
+        std::stable_sort(grid.begin(), grid.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        const std::size_t starts = np == 1 ? 2 : 3;
+        for (std::size_t g = 0; g < starts && g < grid.size(); ++g) f.minimise(grid[g].second, 15);
         f.minimise(f.best_x, opt.max_evaluations);  // polish the best
       }
-      // gravity's sign is not known a priori
+      // gravity's sign is not known a priori: a start from the mirrored tilt, unless it lies within the first
+      // step of a fit from the best tilt (|2 z| ≤ step), which has probed it already
       for (const Effect& e : effects)
-        if (e.kind == EffectKind::Gravity && effects.size() == 1 && f.best_J > 0.5 * J0) {
+        if (e.kind == EffectKind::Gravity && effects.size() == 1 && f.best_J > 0.5 * J0 &&
+            2.0 * std::abs(f.best_x[0]) > f.initial_step(0, f.best_x[0])) {
           std::vector<double> mirror = f.best_x;
           mirror[0] = -mirror[0];
           f.minimise(mirror, opt.max_evaluations);
@@ -461,23 +480,61 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     c.failure = why;
     return c;
   };
+  // Cheap candidates: replayed by the exact discretisation (at their typical values), the others by CVODE.
+  std::vector<char> cheap(candidates.size(), 0);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    Scenario probe = nominal;
+    std::vector<double> typical;
+    for (const EffectParameter& p : candidates[i].params) typical.push_back(p.guess);
+    candidates[i].apply(probe, typical);
+    cheap[i] = P.fast && mode != ReplayMode::MultipleShooting &&
+               detail::LinearReplay::make(replay_scenario(probe, recording, mode), recording) != nullptr;
+  }
+  // Longest first (CVODE candidates, more parameters first), so that no thread is left with a long fit at the
+  // end; each fit goes to its candidate's place, the order changes no result.
+  std::vector<std::size_t> order(candidates.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (cheap[a] != cheap[b]) return cheap[b] > cheap[a];
+    return !cheap[a] && candidates[a].params.size() > candidates[b].params.size();
+  });
   std::vector<CandidateFit> fits(candidates.size());
   std::atomic<std::size_t> next{0};
   std::mutex progress_mutex;
   std::exception_ptr failure;
+  const int nt = std::max(1, opt.threads);
+  // Progress: elapsed time and an estimate of the time left from the mean wall time of the finished fits of
+  // each kind (cheap, CVODE), shared among the threads. Before a cheap fit has finished, one is taken as 70
+  // replays (a 1-D fit with its grid) of the nominal's, when that was cheap too; else a kind not yet seen takes
+  // the other's mean.
+  const bool nominal_cheap = P.fast && mode != ReplayMode::MultipleShooting &&
+                             detail::LinearReplay::make(replay_scenario(nominal, recording, mode), recording) != nullptr;
+  double spent[2] = {0.0, 0.0};
+  int done[2] = {0, 0}, total[2] = {0, 0};
+  for (std::size_t i = 0; i < candidates.size(); ++i) ++total[cheap[i] ? 0 : 1];
+  auto elapsed = [&]() { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  auto timing = [&](std::size_t i, double seconds) {  // under progress_mutex
+    const int kind = cheap[i] ? 0 : 1;
+    spent[kind] += seconds, ++done[kind];
+    double left = 0.0;
+    for (int k = 0; k < 2; ++k) {
+      const int seen = done[k] ? k : 1 - k;
+      double mean = done[seen] ? spent[seen] / done[seen] : 0.0;
+      if (k == 0 && !done[0] && nominal_cheap) mean = 70.0 * nominal_replay_time;
+      left += (total[k] - done[k]) * mean;
+    }
+    return " [" + std::to_string(done[0] + done[1]) + "/" + std::to_string(candidates.size()) + ", " +
+           detail::num(std::round(elapsed())) + " s, about " + detail::num(std::round(left / nt)) + " s left]";
+  };
   auto worker = [&]() {
-    for (std::size_t i = next++; i < candidates.size(); i = next++) {
+    for (std::size_t n = next++; n < candidates.size(); n = next++) {
+      const std::size_t i = order[n];
+      const auto t_fit = std::chrono::steady_clock::now();
       try {
         const Screening sc = screen(P, candidates[i], r0);
         // cheap candidates (exact discretisation) are always fitted: a sensitivity at the null can vanish
         // (a gear spring at its rigid bound) while the effect is large
-        Scenario probe = nominal;
-        std::vector<double> typical;
-        for (const EffectParameter& p : candidates[i].params) typical.push_back(p.guess);
-        candidates[i].apply(probe, typical);
-        const bool cheap = P.fast && mode != ReplayMode::MultipleShooting &&
-                           detail::LinearReplay::make(replay_scenario(probe, recording, mode), recording) != nullptr;
-        if (sc.explained >= opt.min_screening || candidates[i].params.empty() || cheap) {
+        if (sc.explained >= opt.min_screening || candidates[i].params.empty() || cheap[i]) {
           fits[i] = fit({candidates[i]}, sc.x_start, sc.explained);
         } else {  // its sensitivity explains next to nothing: not worth a fit
           CandidateFit& c = fits[i];
@@ -493,22 +550,23 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
           c.evaluations = 1 + static_cast<int>(candidates[i].params.size());
         }
         std::lock_guard<std::mutex> lock(progress_mutex);
+        const std::string when = timing(i, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fit).count());
         if (opt.progress)
           opt.progress("fitted " + candidates[i].name() + (candidates[i].sensor.empty() ? "" : "(" + candidates[i].sensor + ")") +
                        ": held-out NRMSE " + detail::num(fits[i].heldout_before) + " -> " + detail::num(fits[i].heldout_after) +
-                       " (" + std::to_string(fits[i].evaluations) + " replays)");
+                       " (" + std::to_string(fits[i].evaluations) + " replays)" + when);
       } catch (const Error& e) {
         // a model the integrator cannot replay is a rejected candidate, not a failed diagnosis
         fits[i] = failed_fit({candidates[i]}, e.what());
         std::lock_guard<std::mutex> lock(progress_mutex);
-        if (opt.progress) opt.progress(candidates[i].name() + ": its replay failed (" + std::string(e.what()) + "), rejected");
+        const std::string when = timing(i, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fit).count());
+        if (opt.progress) opt.progress(candidates[i].name() + ": its replay failed (" + std::string(e.what()) + "), rejected" + when);
       } catch (...) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         if (!failure) failure = std::current_exception();
       }
     }
   };
-  const int nt = std::max(1, opt.threads);
   {
     std::vector<std::thread> pool;
     for (int i = 1; i < nt; ++i) pool.emplace_back(worker);
@@ -583,7 +641,8 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       pair.significant = pair.heldout_after <= (1.0 - opt.min_heldout_gain) * best.heldout_after && dbic < -opt.bic_threshold;
       if (opt.progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
-        opt.progress("fitted " + pair.name() + ": held-out NRMSE " + detail::num(pair.heldout_after));
+        opt.progress("fitted " + pair.name() + ": held-out NRMSE " + detail::num(pair.heldout_after) + " (" +
+                     std::to_string(pair.evaluations) + " replays) [pair, " + detail::num(std::round(elapsed())) + " s]");
       }
       pairs.push_back(pair);
     }

@@ -19,9 +19,15 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   const ControllerSpec& pd = model.controller;
   const bool closed = pd.kind == ControllerKind::JointPd;
   if (closed && (pd.kp.empty() || pd.kd.empty())) return nullptr;
-  if (closed && (std::abs(pd.rate * rec.sample_period - 1.0) > 1e-9 || pd.reference || pd.gravity_compensation ||
-                 model.input.kind != InputKind::None || model.trajectory.kind != TrajectoryKind::None ||
-                 model.arm.joints[0].actuator.delay > 0.0))
+  // the PD's period an integer multiple of the sample period (a sample every m), or the sample period an integer
+  // multiple of the PD's (p samples of the PD between two recording samples)
+  const double per_sample = closed ? pd.rate * rec.sample_period : 1.0;
+  const bool faster = per_sample >= 1.0 - 1e-9;
+  const long p = faster ? std::lround(per_sample) : 1, m = !faster && per_sample > 0.0 ? std::lround(1.0 / per_sample) : 1;
+  const bool on_grid = faster ? std::abs(per_sample - static_cast<double>(p)) <= 1e-9 * per_sample
+                              : per_sample > 0.0 && std::abs(1.0 / per_sample - static_cast<double>(m)) <= 1e-9 / per_sample;
+  if (closed && (!on_grid || pd.reference || pd.gravity_compensation || model.input.kind != InputKind::None ||
+                 model.trajectory.kind != TrajectoryKind::None || model.arm.joints[0].actuator.delay > 0.0))
     return nullptr;
   const JointSpec& j = arm.joints[0];
   if (j.friction.coulomb > 0.0 || j.friction.stiction > 0.0) return nullptr;
@@ -32,6 +38,8 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   std::unique_ptr<LinearReplay> r(new LinearReplay);
   r->model_ = model;
   r->closed_loop_ = closed;
+  r->substeps_ = static_cast<int>(p);
+  r->control_every_ = static_cast<int>(m);
   r->rec_ = std::make_shared<const Recording>(rec);
   r->plant_ = make_plant(arm);
   const Plant& P = *r->plant_;
@@ -104,7 +112,7 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   r->delay_fraction_ = d - static_cast<double>(r->delay_samples_);
   if (r->delay_fraction_ < 1e-9) r->delay_fraction_ = 0.0;
   if (r->delay_fraction_ > 0.0) zoh_discretisation(A, B, r->delay_fraction_ * Ts, r->phi_a_, r->gam_a_);
-  zoh_discretisation(A, B, (1.0 - r->delay_fraction_) * Ts, r->phi_b_, r->gam_b_);
+  zoh_discretisation(A, B, (1.0 - r->delay_fraction_) * Ts / r->substeps_, r->phi_b_, r->gam_b_);
   return r;
 }
 
@@ -145,6 +153,15 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   const bool accelerometer = reads_acceleration(sensors);
   Eigen::VectorXd encoder(1);
   std::vector<double> row(sensor_columns(sensors).size());
+  // the controller's sample at time t (as simulate(): on the calibrated encoder reading): the held torque tau
+  tau.setZero();
+  auto sample = [&](double t) {
+    const auto q = x.head(nq), qd = x.segment(nq, nq);
+    m.t = t;
+    m.joint_angle(0) = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;
+    m.joint_rate(0) = enc_gain * (motor_ >= 0 ? x(motor_ + 1) : P.joint_rate(0, q, qd));
+    controller->update(m, tau);
+  };
   for (std::size_t k = first; k < last; ++k) {
     const long kk = static_cast<long>(k);
     const auto q = x.head(nq), qd = x.segment(nq, nq);
@@ -159,16 +176,19 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
     read_sensors(P, sensors, q, qd, encoder, qdd, row.data());
     std::size_t c = 0;
     for (; c < row.size(); ++c) out[c][k] = row[c];
-    if (closed_loop_) {  // the controller's sample k (as simulate(): on the calibrated encoder reading)
-      m.t = rec_->t[k];
-      m.joint_angle(0) = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;
-      m.joint_rate(0) = enc_gain * (motor_ >= 0 ? x(motor_ + 1) : P.joint_rate(0, q, qd));
-      controller->update(m, tau);
-      u_pd[k] = tau(0);
-      out[c][k] = u_pd[k];
+    if (closed_loop_) {  // the controller's sample at t_k, if there is one; out: the torque held after it
+      if ((k - first) % static_cast<std::size_t>(control_every_) == 0) sample(rec_->t[k]);
+      out[c][k] = tau(0);
     }
     if (k + 1 == last) break;
-    if (delay_fraction_ > 0.0) {
+    if (closed_loop_) {  // p sub-steps of the PD's period, its samples between them; u_pd[k]: held before t_k+1
+      for (int j = 0; j < substeps_; ++j) {
+        if (j > 0) sample(rec_->t[k] + j * rec_->sample_period / substeps_);
+        xn.noalias() = phi_b_ * x + gam_b_ * tau;
+        x = xn;
+      }
+      u_pd[k] = tau(0);
+    } else if (delay_fraction_ > 0.0) {
       xn.noalias() = phi_a_ * x + gam_a_ * command(kk - delay_samples_ - 1);
       x.noalias() = phi_b_ * xn + gam_b_ * command(kk - delay_samples_);
     } else {

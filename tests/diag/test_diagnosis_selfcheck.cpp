@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <regex>
 
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/report.hpp"
@@ -102,11 +103,28 @@ TEST(DiagnosisSelfCheck, FindsCoulombFrictionAndFittedYamlReproducesIt) {
   }
 }
 
-// The recording the nominal model made itself (noise only): verdict "nothing missing".
+// The recording the nominal model made itself (noise only): verdict "nothing missing". The progress: one line
+// per candidate, each ending "[k/N, T s, about R s left]" with k counting 1..N, T not decreasing, R = 0 at the end.
 TEST(DiagnosisSelfCheck, CleanRecordingNothingMissing) {
   const Case c = make_case("clean", [](Scenario&) {});
   DiagnosisOptions opt;
   opt.replay = ReplayMode::OpenLoop;
+  std::vector<std::string> lines;
+  opt.progress = [&](const std::string& line) { lines.push_back(line); };
   const Diagnosis d = diagnose(c.nominal, c.rec, opt);
   EXPECT_EQ(d.verdict, "nothing missing");
+  ASSERT_EQ(lines.size(), d.candidates.size());
+  const std::regex tail(R"(\[(\d+)/(\d+), ([0-9.e+]+) s, about ([0-9.e+]+) s left\]$)");
+  double last_t = 0.0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(lines[i], m, tail)) << lines[i];
+    EXPECT_EQ(std::stoul(m[1]), i + 1) << lines[i];
+    EXPECT_EQ(std::stoul(m[2]), lines.size()) << lines[i];
+    EXPECT_GE(std::stod(m[3]), last_t) << lines[i];
+    last_t = std::stod(m[3]);
+    if (i + 1 == lines.size()) {
+      EXPECT_EQ(std::stod(m[4]), 0.0) << lines[i];
+    }
+  }
 }

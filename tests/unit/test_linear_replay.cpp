@@ -86,7 +86,7 @@ TEST(LinearReplay, EqualsCvodeWithDrive) {
 }
 
 // Nonlinear models are refused (CVODE replays them): Coulomb friction, dead zone, backlash, gravity,
-// geometric stiffening, a PD not sampled at the recording's rate.
+// geometric stiffening, a PD whose period is neither a multiple nor a fraction of the sample period.
 TEST(LinearReplay, RefusesNonlinearModels) {
   const Scenario base = arm_with([](Scenario&) {});
   const Recording rec = recording(base);
@@ -98,18 +98,20 @@ TEST(LinearReplay, RefusesNonlinearModels) {
   bad[2].arm.joints[0].actuator.backlash = 1e-3;
   bad[3].arm.gravity = Eigen::Vector2d(0.0, -9.81);
   bad[4].arm.geometric_stiffening = true;
-  bad[5].controller.kind = ControllerKind::JointPd;  // sampled at another rate than the recording
+  bad[5].controller.kind = ControllerKind::JointPd;  // sampled off the recording's grid (500 Hz): 1.5 samples a period
   bad[5].controller.kp = bad[5].controller.kd = {1.0};
-  bad[5].controller.rate = 1000.0;
+  bad[5].controller.rate = 1000.0 / 3.0;
   bad[6] = bad[5];
   bad[6].controller.rate = 0.0;  // continuous-time law
   for (const Scenario& s : bad) EXPECT_FALSE(detail::LinearReplay::make(s, rec));
 }
 
-// Closed loop: a digital PD at the recording's rate (backward-difference rate on the calibrated encoder),
-// with a lag and a gearbox spring; sensors and the PD's torque equal CVODE's to 1e-6 of their ranges (the
-// tip acceleration's high-frequency content is where CVODE at rtol 1e-11 differs most, 2e-7).
-TEST(LinearReplay, ClosedLoopPdEqualsCvode) {
+// Closed loop: a digital PD (backward-difference rate on the calibrated encoder) at the recording's rate, at half
+// of it (a sample every second recording sample) and at twice it (two sub-steps a sample), with a lag and a
+// gearbox spring; sensors and the PD's torque equal CVODE's to 1e-6 of their ranges (the tip acceleration's
+// high-frequency content is where CVODE at rtol 1e-11 differs most, 2e-7).
+class LinearReplayClosedLoop : public ::testing::TestWithParam<double> {};
+TEST_P(LinearReplayClosedLoop, PdEqualsCvode) {
   Scenario s = arm_with([](Scenario& x) {
     x.arm.joints[0].actuator.lag = 0.004;
     x.arm.joints[0].actuator.joint_stiffness = 200.0;
@@ -118,9 +120,9 @@ TEST(LinearReplay, ClosedLoopPdEqualsCvode) {
     x.controller.kp = {0.5};
     x.controller.kd = {0.05};
     x.controller.setpoint = {0.5};
-    x.controller.rate = 500.0;
     x.controller.rate_from_encoder = true;
   });
+  s.controller.rate = GetParam();
   const Recording rec = recording(s);
   Scenario r = replay_scenario(s, rec, ReplayMode::ClosedLoop);
   const auto lin = detail::LinearReplay::make(r, rec);
@@ -138,9 +140,12 @@ TEST(LinearReplay, ClosedLoopPdEqualsCvode) {
     const auto& v = sim.table.column(names[c]);
     double lo = 1e300, hi = -1e300, worst = 0.0;
     for (std::size_t k = 0; k < v.size(); ++k) lo = std::min(lo, v[k]), hi = std::max(hi, v[k]), worst = std::max(worst, std::abs(v[k] - fast[c][k]));
+    RecordProperty("worst_" + names[c], std::to_string(worst / (hi - lo)));
     EXPECT_LT(worst, 1e-6 * (hi - lo)) << names[c];
   }
 }
+INSTANTIATE_TEST_SUITE_P(PdRates, LinearReplayClosedLoop, ::testing::Values(500.0, 250.0, 1000.0),
+                         [](const ::testing::TestParamInfo<double>& i) { return "at" + std::to_string(static_cast<int>(i.param)) + "Hz"; });
 
 // Multiple shooting's segment state: on noise-free data of the model itself (the rough torque, from rest), the
 // least-squares start state at sample 500 from the segment's first 125 samples is the state the replay from

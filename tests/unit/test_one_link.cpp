@@ -114,3 +114,22 @@ TEST(OneLink, GravityIsGradientOfPotential) {
     EXPECT_NEAR(fd, g(i) + K(i), 1e-7 * (std::abs(fd) + 1.0)) << i;
   }
 }
+
+// The plant keeps the mode shapes at the tip and at the last other point asked for: points and curvatures read in
+// any order equal the basis' own shapes (φ, φ'') at each point, exactly, the tip included.
+TEST(OneLink, ShapesReadInAnyOrderAreTheBasis) {
+  const ArmSpec arm = test::deluca_panzer(3);
+  const OneLinkPlant plant(arm);
+  Eigen::VectorXd q(4);
+  q << 0.4, 0.003, -0.001, 0.0005;
+  const double l = plant.basis(0).length();
+  Eigen::MatrixXd phi(3, 4);
+  for (double x : {0.02, 0.35, l, 0.02, l, 0.35, 0.35, 0.0}) {
+    plant.basis(0).evaluate(x, phi);
+    const double w = phi.col(0).dot(q.tail(3));
+    EXPECT_EQ(plant.curvature(0, x, q), phi.col(2).dot(q.tail(3))) << x;
+    const Eigen::Vector2d p = plant.point_position(0, x, q);
+    EXPECT_EQ(p.x(), x * std::cos(q(0)) - w * std::sin(q(0))) << x;
+    EXPECT_EQ(p.y(), x * std::sin(q(0)) + w * std::cos(q(0))) << x;
+  }
+}

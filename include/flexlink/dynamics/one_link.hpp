@@ -11,6 +11,7 @@
 /// θ only, Property 6.5). Coriolis/centrifugal terms are those of the linear model: none.
 
 #include <Eigen/Cholesky>
+#include <limits>
 #include <memory>
 
 #include "flexlink/dynamics/linear_link.hpp"
@@ -58,7 +59,12 @@ class OneLinkPlant final : public Plant {
   double first_moment_ = 0.0;        // ∫ρx dx + Σ m_k x_k + M_p ℓ
   Eigen::VectorXd gravity_modal_;    // μ_j + M_p φ_j(ℓ)
   mutable Eigen::VectorXd rhs_;      // scratch
-  mutable Eigen::MatrixXd phi_;      // scratch for shape evaluation (n_e × 4)
+  // The shapes (n_e × 4: φ, φ', φ'', φ''') at the tip, computed once, and at the last other x asked for: the
+  // sensors read at fixed points, and evaluating the shapes (sin, cos, exp of βx) was most of a replay's time.
+  const Eigen::MatrixXd& shapes_at(double x) const;
+  Eigen::MatrixXd tip_phi_;
+  mutable Eigen::MatrixXd phi_;
+  mutable double phi_x_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 }  // namespace flexlink

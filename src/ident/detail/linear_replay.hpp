@@ -30,8 +30,8 @@ class LinearReplay {
  public:
   //! nullptr when the model is not linear (Coulomb/stiction friction, dead zone, backlash, gravity,
   //! geometric stiffening or inertia approximations, more than one link) or the recording's sampling is not
-  //! uniform. A joint PD is replayed in closed loop when it is sampled at the recording's rate with a
-  //! constant set point (no reference, no gravity compensation): the recorded torque is then not used, and
+  //! uniform. A joint PD is replayed in closed loop when it is sampled at an integer multiple or an integer
+  //! fraction of the recording's rate with a constant set point (no reference, no gravity compensation): the recorded torque is then not used, and
   //! the PD's torque goes into the channel after the sensors' (out[sensor count]).
   static std::unique_ptr<LinearReplay> make(const Scenario& model, const Recording& rec);
 
@@ -62,6 +62,8 @@ class LinearReplay {
   double k_spring_ = 0.0;
   long delay_samples_ = 0;
   bool closed_loop_ = false;
+  int substeps_ = 1;       // closed loop: the PD's samples per recording sample (Φ, Γ over Ts / substeps_)
+  int control_every_ = 1;  // closed loop: recording samples per PD sample
   double delay_fraction_ = 0.0;
   Eigen::MatrixXd phi_a_, gam_a_, phi_b_, gam_b_;  // over f·Ts and (1 − f)·Ts (only b when f = 0)
 };
