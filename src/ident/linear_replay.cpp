@@ -134,7 +134,7 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   // closed loop: the PD's torques, computed sample by sample below
   std::vector<double> u_pd(closed_loop_ ? last : 0, 0.0);
   const std::vector<double>& u = closed_loop_ ? u_pd : u_rec;
-  // the scenario's controller, its own copy for this run (run() may be called from several threads)
+  // the scenario's controller, its own copy for this run (the plant is not: one LinearReplay per thread)
   std::unique_ptr<Controller> controller;
   Measurement m;
   Eigen::VectorXd tau(1);

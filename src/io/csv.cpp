@@ -297,9 +297,10 @@ void write_csv(const CsvTable& table, const std::string& path) {
     char number[64];
     for (std::size_t r = 0; r < rows; ++r) {
       for (std::size_t c = 0; c < table.columns.size(); ++c) {
-        // to_chars, not printf: 17 significant digits (exact round trip) whatever the C locale says.
-        const auto result = std::to_chars(number, number + sizeof number, table.columns[c][r],
-                                          std::chars_format::general, 17);
+        // to_chars, not printf, whatever the C locale says: the shortest digits that read back to the same
+        // double (exact round trip; five times faster than 17 fixed significant digits, the formatting had been
+        // most of a linear simulation's run).
+        const auto result = std::to_chars(number, number + sizeof number, table.columns[c][r]);
         if (c) buffer += ',';
         buffer.append(number, result.ptr);
       }

@@ -115,7 +115,8 @@ TEST(Csv, RoundTripIsExactToTheBit) {
     }
   }
   const std::string text = read_text(path);
-  EXPECT_EQ(text.rfind("t,special,random\n0,0.10000000000000001,", 0), 0u) << text.substr(0, 80);
+  // the shortest digits that read back to the same double: 0.1, not 0.10000000000000001
+  EXPECT_EQ(text.rfind("t,special,random\n0,0.1,", 0), 0u) << text.substr(0, 80);
 }
 
 TEST(Csv, ToleratesWhitespaceCrlfBomAndTrailingBlankLines) {

@@ -20,7 +20,8 @@ struct CsvReadOptions {
 //! (the header is row 1).
 CsvTable read_csv(const std::string& path, const CsvReadOptions& options = {});
 
-//! Writes the table with full precision (17 significant digits) to `path` atomically; throws Error
+//! Writes the table to `path` atomically, each number in the shortest form that reads back to the same double
+//! (std::to_chars, locale-independent); throws Error
 //! when the file cannot be written. "-" writes to stdout.
 void write_csv(const CsvTable& table, const std::string& path);
 
