@@ -298,8 +298,8 @@ void write_csv(const CsvTable& table, const std::string& path) {
     for (std::size_t r = 0; r < rows; ++r) {
       for (std::size_t c = 0; c < table.columns.size(); ++c) {
         // to_chars, not printf, whatever the C locale says: the shortest digits that read back to the same
-        // double (exact round trip; five times faster than 17 fixed significant digits, the formatting had been
-        // most of a linear simulation's run).
+        // double (exact round trip; 120-130 ns a number against 165-170 ns for 17 fixed significant digits here,
+        // and 6 % fewer bytes).
         const auto result = std::to_chars(number, number + sizeof number, table.columns[c][r]);
         if (c) buffer += ',';
         buffer.append(number, result.ptr);
