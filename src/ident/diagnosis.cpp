@@ -400,6 +400,12 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
                      candidates.end());
   const Eigen::VectorXd r0 = P.train_residual(nominal_sim);
 
+  // Whether a model is replayed by the exact discretisation here (cheap), not by CVODE.
+  auto replays_exactly = [&](const Scenario& model) {
+    return P.fast && mode != ReplayMode::MultipleShooting &&
+           detail::LinearReplay::make(replay_scenario(model, recording, mode), recording) != nullptr;
+  };
+
   auto fit = [&](std::vector<Effect> effects, std::vector<double> start, double screening) {
     Fitter f(P, effects);
     const std::size_t np = f.params.size();
@@ -420,8 +426,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       // replay each; local fits of 15 replays from the best grid points (2 in 1-D, 3 in 2-D), then a polish of
       // the best point found. (A local fit from every grid point, as before, found the same minima on the proof
       // recordings at twice the replays: most starts fall into the basin the screening's start already found.)
-      if (np <= 2 && P.fast && P.mode != ReplayMode::MultipleShooting &&
-          detail::LinearReplay::make(replay_scenario(f.model(guess), *P.rec, P.mode), *P.rec)) {
+      if (np <= 2 && replays_exactly(f.model(guess))) {
         const int per = np == 1 ? 5 : 4;
         const int total = np == 1 ? per : per * per;
         std::vector<std::pair<double, std::vector<double>>> grid;
@@ -487,8 +492,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     std::vector<double> typical;
     for (const EffectParameter& p : candidates[i].params) typical.push_back(p.guess);
     candidates[i].apply(probe, typical);
-    cheap[i] = P.fast && mode != ReplayMode::MultipleShooting &&
-               detail::LinearReplay::make(replay_scenario(probe, recording, mode), recording) != nullptr;
+    cheap[i] = replays_exactly(probe);
   }
   // Longest first (CVODE candidates, more parameters first), so that no thread is left with a long fit at the
   // end; each fit goes to its candidate's place, the order changes no result.
@@ -507,8 +511,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   // each kind (cheap, CVODE), shared among the threads. Before a cheap fit has finished, one is taken as 70
   // replays (a 1-D fit with its grid) of the nominal's, when that was cheap too; else a kind not yet seen takes
   // the other's mean.
-  const bool nominal_cheap = P.fast && mode != ReplayMode::MultipleShooting &&
-                             detail::LinearReplay::make(replay_scenario(nominal, recording, mode), recording) != nullptr;
+  const bool nominal_cheap = replays_exactly(nominal);
   double spent[2] = {0.0, 0.0};
   int done[2] = {0, 0}, total[2] = {0, 0};
   for (std::size_t i = 0; i < candidates.size(); ++i) ++total[cheap[i] ? 0 : 1];

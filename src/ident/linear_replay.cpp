@@ -23,9 +23,10 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   // multiple of the PD's (p samples of the PD between two recording samples)
   const double per_sample = closed ? pd.rate * rec.sample_period : 1.0;
   const bool faster = per_sample >= 1.0 - 1e-9;
-  const long p = faster ? std::lround(per_sample) : 1, m = !faster && per_sample > 0.0 ? std::lround(1.0 / per_sample) : 1;
-  const bool on_grid = faster ? std::abs(per_sample - static_cast<double>(p)) <= 1e-9 * per_sample
-                              : per_sample > 0.0 && std::abs(1.0 / per_sample - static_cast<double>(m)) <= 1e-9 / per_sample;
+  const double ratio = faster ? per_sample : 1.0 / per_sample;  // ≥ 1: p, or m
+  const long whole = std::isfinite(ratio) ? std::lround(ratio) : 0;
+  const bool on_grid = whole >= 1 && std::abs(ratio - static_cast<double>(whole)) <= 1e-9 * ratio;
+  const long p = faster ? whole : 1, m = faster ? 1 : whole;
   if (closed && (!on_grid || pd.reference || pd.gravity_compensation || model.input.kind != InputKind::None ||
                  model.trajectory.kind != TrajectoryKind::None || model.arm.joints[0].actuator.delay > 0.0))
     return nullptr;
