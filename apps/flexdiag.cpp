@@ -13,7 +13,7 @@
 static const char* kUsage =
     "usage: flexdiag --scenario SCENARIO.yaml --recording REC.csv --out DIR\n"
     "                [--replay auto|open_loop|closed_loop|multiple_shooting] [--segment SECONDS]\n"
-    "                [--threads N] [--input-column NAME] [--quiet]\n"
+    "                [--threads N] [--input-column NAME[,NAME...]] [--quiet]\n"
     "Replays the nominal scenario under the recording's input, locates where the residuals concentrate\n"
     "(time windows, spectra), fits every physics extension of the vocabulary (coulomb_friction,\n"
     "viscous_friction, structural_damping, payload_mass, gravity, actuator_lag, time_delay,\n"
@@ -22,7 +22,10 @@ static const char* kUsage =
     "pass the information criterion (delta BIC < -10); otherwise the verdict is \"nothing missing\".\n"
     "Writes DIR/report.json, DIR/report.html (self-contained) and DIR/fitted.yaml (the scenario with the\n"
     "found physics; `flexsim DIR/fitted.yaml` reproduces the fitted curves). One progress line per\n"
-    "candidate on stderr. Exit codes: 0 success, 1 failure while running, 2 bad input.\n";
+    "candidate on stderr. --input-column names the recording's applied input (open loop) or, in closed\n"
+    "loop, the controller's logged command, one column per joint (default: the scenario's input column,\n"
+    "or tau1, tau2, ... with a controller), e.g. --input-column i1_cmd,i2_cmd.\n"
+    "Exit codes: 0 success, 1 failure while running, 2 bad input.\n";
 
 int main(int argc, char** argv) {
   using namespace flexlink;
@@ -54,16 +57,19 @@ int main(int argc, char** argv) {
     if (scenario.empty() || recording.empty() || out.empty())
       throw InputError("--scenario, --recording and --out are all required (see --help)");
     const Scenario nominal = load_scenario(scenario);
-    const Recording rec = load_recording(recording, nominal, input_column.empty() ? std::vector<std::string>{}
-                                                                                  : std::vector<std::string>{input_column});
+    std::vector<std::string> columns;
+    for (std::size_t a = 0; !input_column.empty() && a <= input_column.size();) {
+      const std::size_t b = std::min(input_column.find(',', a), input_column.size());
+      if (b == a) throw InputError("option --input-column: empty column name in '" + input_column + "'");
+      columns.push_back(input_column.substr(a, b - a));
+      a = b + 1;
+    }
+    const Recording rec = load_recording(recording, nominal, columns);
     if (!quiet) opt.progress = [](const std::string& line) { std::cerr << "flexdiag: " << line << "\n"; };
     const Diagnosis d = diagnose(nominal, rec, opt);
     write_diagnosis(out, d, nominal, rec);
     if (!quiet) {
-      std::cerr << "flexdiag: verdict: " << d.verdict;
-      if (!d.selected.empty())
-        std::cerr << " (held-out NRMSE " << d.selected[0].heldout_before << " -> " << d.selected[0].heldout_after << ")";
-      std::cerr << "; replay " << to_string(d.replay) << "; " << d.run_time << " s; wrote " << out
+      std::cerr << "flexdiag: verdict: " << verdict_line(d) << "; replay " << to_string(d.replay) << "; " << d.run_time << " s; wrote " << out
                 << "/report.json, report.html, fitted.yaml\n";
     }
     return 0;

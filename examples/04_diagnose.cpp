@@ -1,5 +1,5 @@
 // 04 — diagnose a recording: the nominal open-loop model against a truth-plant recording in which a 15 g
-// payload was concealed; prints the verdict, the fitted mass with its 1σ and the held-out fit before and after.
+// payload was concealed; prints the verdict, the fitted mass with its 95 % interval and the held-out fit before and after.
 #include <cstdio>
 #include <flexlink/flexlink.hpp>
 
@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   std::printf("verdict: %s\n", d.verdict.c_str());
   if (d.selected.empty()) return 1;
   const flexlink::CandidateFit& best = d.selected.front();
-  std::printf("%s = %.4g ± %.2g; held-out NRMSE %.3f -> %.3f\n", best.name().c_str(), best.values[0][0],
-              best.uncertainty[0][0], best.heldout_before, best.heldout_after);
+  std::printf("%s = %.4g (95 %% %.4g to %.4g); held-out NRMSE %.3f -> %.3f\n", best.name().c_str(), best.values[0][0],
+              best.interval[0][0].first, best.interval[0][0].second, best.heldout_before, best.heldout_after);
   return best.name() == "payload_mass" ? 0 : 1;
 }

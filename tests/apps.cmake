@@ -192,6 +192,14 @@ foreach(bad 2.5 inf)
     -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --threads: expected an integer >= 1, got '${bad}'"
     -DMUST_NOT_EXIST=${APP_OUT}/diag_threads)
 endforeach()
+# --input-column takes one column per joint, comma separated: an empty name, or a count that does not match a
+# closed loop's joints, is refused.
+flexlink_app_test(app.flexdiag.input_column_empty_name -DCMD=$<TARGET_FILE:flexdiag>
+  "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_closed.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/closed_clean.csv|--out|${APP_OUT}/diag_cols|--input-column|tau1,"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --input-column: empty column name in 'tau1,'" -DMUST_NOT_EXIST=${APP_OUT}/diag_cols)
+flexlink_app_test(app.flexdiag.input_column_count -DCMD=$<TARGET_FILE:flexdiag>
+  "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_closed.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/closed_clean.csv|--out|${APP_OUT}/diag_cols|--input-column|tau1,t"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=2 command columns for a controller of 1 joints" -DMUST_NOT_EXIST=${APP_OUT}/diag_cols)
 flexlink_app_test(app.flexdiag.recording_missing_column -DCMD=$<TARGET_FILE:flexdiag>
   "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_input.csv|--out|${APP_OUT}/diag_bad2"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=hub_angle" -DMUST_NOT_EXIST=${APP_OUT}/diag_bad2)

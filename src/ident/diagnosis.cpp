@@ -173,35 +173,62 @@ Screening screen(Problem& P, const Effect& e, const Eigen::VectorXd& r0) {
   return out;
 }
 
-// 1σ of the fitted parameters from JᵀJ of the normalised training residual (white-noise assumption:
-// correlated residuals make this optimistic).
-std::vector<std::vector<double>> uncertainty(Fitter& f, double J, std::size_t N) {
+// 1σ of the fitted parameters by a batch-means sandwich, A⁻¹ Ω A⁻¹ with A = JᵀJ of the normalised training
+// residual r and Ω = Σ_b g_b g_bᵀ, g_b = Σ_{t ∈ batch b} J_tᵀ r_t the score summed over kBatches contiguous
+// time batches (every channel's samples of the batch together). Residuals correlated in time — sensor noise is
+// white, model-form error is not — then widen the interval by their correlation length, where the white-noise
+// σ² A⁻¹ (its limit for white residuals) divides the residual's energy by N as if every sample were
+// independent: on a real SRV02 recording that gave a Coulomb torque ± 0.17 %. Batch means rather than a
+// kernel (Newey-West) estimate: it needs no bandwidth and stays valid for correlations up to the batch length;
+// its price is an Ω with kBatches − 1 degrees of freedom, so the 95 % interval takes Student's t (2.09).
+constexpr int kBatches = 20;
+constexpr double kStudent95 = 2.093;  // t_{0.975} with kBatches − 1 = 19 degrees of freedom
+
+struct Uncertainty {
+  std::vector<std::vector<double>> sigma;                                 // 1σ per effect and parameter
+  std::vector<std::vector<std::pair<double, double>>> interval;           // 95 %, within the search bounds
+};
+
+Uncertainty uncertainty(Fitter& f) {
   const std::size_t np = f.params.size();
-  std::vector<std::vector<double>> u;
+  Uncertainty u;
   if (np == 0) {
-    for (const Effect& e : f.effects) u.emplace_back(e.params.size(), 0.0);
+    for (const Effect& e : f.effects) u.sigma.emplace_back(e.params.size(), 0.0), u.interval.emplace_back();
     return u;
   }
   const std::vector<double> x = f.best_x;
   const Eigen::VectorXd r = f.P.train_residual(f.run(x));
   Eigen::MatrixXd Jm(r.size(), static_cast<Eigen::Index>(np));
-  std::vector<double> dv(np);
   const auto v0 = f.split(x);
   for (std::size_t i = 0; i < np; ++i) {
     std::vector<double> xp = x;
     const double h = f.params[i]->log_scale ? 1e-3 : 1e-3 * std::max(std::abs(x[i]), 1e-3 * (f.params[i]->upper - f.params[i]->lower));
     xp[i] += h;
     Jm.col(static_cast<Eigen::Index>(i)) = (f.P.train_residual(f.run(xp)) - r) / h;
-    dv[i] = h;
   }
-  const double sigma2 = J / std::max<double>(1.0, static_cast<double>(N) - static_cast<double>(np));
-  const Eigen::MatrixXd cov = (Jm.transpose() * Jm).completeOrthogonalDecomposition().pseudoInverse() * sigma2;
+  // train_residual stacks the channels, each over the same training samples in time order
+  const Eigen::Index nc = static_cast<Eigen::Index>(f.P.channels.size());
+  const Eigen::Index nt = r.size() / nc;
+  Eigen::MatrixXd Omega = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(np), static_cast<Eigen::Index>(np));
+  for (int b = 0; b < kBatches; ++b) {
+    const Eigen::Index lo = nt * b / kBatches, hi = nt * (b + 1) / kBatches;
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(np));
+    for (Eigen::Index c = 0; c < nc; ++c)
+      g += Jm.middleRows(c * nt + lo, hi - lo).transpose() * r.segment(c * nt + lo, hi - lo);
+    Omega += g * g.transpose();
+  }
+  const Eigen::MatrixXd Ainv = (Jm.transpose() * Jm).completeOrthogonalDecomposition().pseudoInverse();
+  const Eigen::MatrixXd cov = Ainv * Omega * Ainv;
   std::size_t i = 0;
   for (std::size_t e = 0; e < f.effects.size(); ++e) {
-    u.emplace_back();
+    u.sigma.emplace_back();
+    u.interval.emplace_back();
     for (std::size_t k = 0; k < f.effects[e].params.size(); ++k, ++i) {
       const double sz = std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i))));
-      u.back().push_back(f.params[i]->log_scale ? v0[e][k] * sz : sz);  // d value = value · d log(value)
+      const EffectParameter& p = *f.params[i];
+      u.sigma.back().push_back(p.log_scale ? v0[e][k] * sz : sz);  // d value = value · d log(value)
+      // in search coordinates (log for the log-scale ones, so the interval stays positive)
+      u.interval.back().emplace_back(from_search(p, x[i] - kStudent95 * sz), from_search(p, x[i] + kStudent95 * sz));
     }
   }
   return u;
@@ -212,10 +239,31 @@ double bic_delta(double J1, double J0, std::size_t N, std::size_t k) {
   return n * std::log(std::max(J1, 1e-300) / std::max(J0, 1e-300)) + static_cast<double>(k) * std::log(n);
 }
 
+// Why a fit is not a finding, or "": a parameter ended at a bound of its search other than the one where the
+// effect is absent (the fit wanted to go further: the model form does not fit), or an effect's main (first)
+// parameter has a 95 % interval that contains the value without the effect.
+std::string not_a_finding(const CandidateFit& c) {
+  for (std::size_t e = 0; e < c.effects.size(); ++e)
+    for (std::size_t k = 0; k < c.effects[e].params.size(); ++k) {
+      const EffectParameter& p = c.effects[e].params[k];
+      if (c.at_bound[e][k])
+        return p.name + " ended at a bound of its search (" + detail::num(p.lower) + " to " + detail::num(p.upper) +
+               (p.unit.empty() ? "" : " " + p.unit) + "), so it is not a finding";
+      const auto [lo, hi] = c.interval[e][k];
+      if (k == 0 && lo <= p.null && p.null <= hi)
+        return "its 95 % interval of " + p.name + " (" + detail::num(lo) + " to " + detail::num(hi) +
+               ") contains the value without the effect (" + detail::num(p.null) + "), so it is not a finding";
+    }
+  return "";
+}
+bool credible(const CandidateFit& c) { return not_a_finding(c).empty(); }
+
 std::string evidence_text(const CandidateFit& f, const std::vector<ResidualWindow>& windows,
                           const std::vector<SpectralFinding>& spectral) {
   if (!f.failure.empty()) return "its replay failed, so it was rejected: " + f.failure;
-  std::string s = "its first-order sensitivity explains " + detail::num(std::round(1000.0 * std::max(0.0, f.screening)) / 10.0) +
+  std::string caveat = not_a_finding(f);
+  if (!caveat.empty()) caveat += "; ";
+  std::string s = caveat + "its first-order sensitivity explains " + detail::num(std::round(1000.0 * std::max(0.0, f.screening)) / 10.0) +
                   " % of the nominal training residual; the fit lowers the held-out NRMSE from " +
                   detail::num(f.heldout_before) + " to " + detail::num(f.heldout_after) + " (ΔBIC " +
                   detail::num(std::round(f.delta_bic)) + ")";
@@ -240,6 +288,9 @@ Scenario replay_scenario(const Scenario& model, const Recording& rec, ReplayMode
   s.simulate.output_rate = 1.0 / rec.sample_period;
   s.simulate.max_steps = 200000;
   s.output.energy = false;
+  // The replay predicts what a sensor reads on average: a channel's rounding to its resolution is measurement
+  // noise (variance q²/12), and kept in the model it would make the fit's cost a staircase in every parameter.
+  for (SensorSpec& sen : s.sensors) sen.resolution = 0.0;
   if (mode == ReplayMode::ClosedLoop) {
     if (s.controller.kind == ControllerKind::None)
       throw InputError("replay closed_loop: the scenario has no controller to close the loop with");
@@ -265,7 +316,7 @@ Scenario replay_scenario(const Scenario& model, const Recording& rec, ReplayMode
   s.initial.theta.assign(n, 0.0);
   for (const SensorSpec& sen : s.sensors) {
     const int c = rec.channel(sen.name);
-    if (sen.kind != SensorKind::JointAngle || c < 0) continue;
+    if (sen.kind != SensorKind::JointAngle || c < 0 || sen.gain == 0.0) continue;
     double sum = 0.0;
     int cnt = 0;
     for (std::size_t k = 0; k < std::min<std::size_t>(5, rec.t.size()); ++k)
@@ -374,7 +425,10 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   D.measured = P.measured;
   D.nominal = nominal_sim;
   D.heldout = P.heldout;
-  for (std::size_t c = 0; c < P.channels.size(); ++c) D.channel_nrmse_before.push_back(P.nrmse(nominal_sim, c, 2));
+  for (std::size_t c = 0; c < P.channels.size(); ++c) {
+    D.channel_nrmse_before.push_back(P.nrmse(nominal_sim, c, 2));
+    D.channel_heldout_before.push_back(P.nrmse(nominal_sim, c, 1));
+  }
   const double J0 = P.normalised_sse(nominal_sim, 0);
   const double train0 = P.mean_nrmse(nominal_sim, 0), held0 = P.mean_nrmse(nominal_sim, 1);
 
@@ -464,9 +518,26 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     c.heldout_before = held0;
     c.nrmse_after = P.mean_nrmse(sim, 0);
     c.heldout_after = P.mean_nrmse(sim, 1);
-    for (std::size_t ch = 0; ch < P.channels.size(); ++ch) c.channel_nrmse_after.push_back(P.nrmse(sim, ch, 2));
+    for (std::size_t ch = 0; ch < P.channels.size(); ++ch) {
+      c.channel_nrmse_after.push_back(P.nrmse(sim, ch, 2));
+      c.channel_heldout_after.push_back(P.nrmse(sim, ch, 1));
+    }
     c.delta_bic = bic_delta(f.best_J, J0, P.n_train, np);
-    c.uncertainty = uncertainty(f, f.best_J, P.n_train);
+    const Uncertainty u = uncertainty(f);
+    c.uncertainty = u.sigma;
+    c.interval = u.interval;
+    // a parameter that ended at a bound of its search, other than the one where the effect is absent
+    std::size_t ip = 0;
+    for (std::size_t e = 0; e < effects.size(); ++e) {
+      c.at_bound.emplace_back();
+      for (std::size_t k = 0; k < effects[e].params.size(); ++k, ++ip) {
+        const EffectParameter& p = effects[e].params[k];
+        const double lo = to_search(p, p.lower), hi = to_search(p, p.upper), z = f.best_x[ip];
+        const double tol = 1e-3 * (hi - lo), zn = to_search(p, p.null);
+        const bool low = z <= lo + tol && !(zn <= lo + tol), high = z >= hi - tol && !(zn >= hi - tol);
+        c.at_bound.back().push_back(low || high);
+      }
+    }
     c.evaluations = f.evaluations;
     return c;
   };
@@ -478,10 +549,13 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
     for (const Effect& e : c.effects) {
       c.values.emplace_back(e.params.size(), kNaN);
       c.uncertainty.emplace_back(e.params.size(), kNaN);
+      c.interval.emplace_back(e.params.size(), std::make_pair(kNaN, kNaN));
+      c.at_bound.emplace_back(e.params.size(), 0);
     }
     c.nrmse_before = c.nrmse_after = train0;
     c.heldout_before = c.heldout_after = held0;
     c.channel_nrmse_after = D.channel_nrmse_before;
+    c.channel_heldout_after = D.channel_heldout_before;
     c.failure = why;
     return c;
   };
@@ -547,9 +621,12 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
           for (std::size_t k = 0; k < candidates[i].params.size(); ++k)
             c.values[0][k] = from_search(candidates[i].params[k], sc.x_start[k]);
           c.uncertainty = {std::vector<double>(candidates[i].params.size(), kNaN)};
+          c.interval = {std::vector<std::pair<double, double>>(candidates[i].params.size(), {kNaN, kNaN})};
+          c.at_bound = {std::vector<char>(candidates[i].params.size(), 0)};
           c.nrmse_before = c.nrmse_after = train0;
           c.heldout_before = c.heldout_after = held0;
           c.channel_nrmse_after = D.channel_nrmse_before;
+          c.channel_heldout_after = D.channel_heldout_before;
           c.evaluations = 1 + static_cast<int>(candidates[i].params.size());
         }
         std::lock_guard<std::mutex> lock(progress_mutex);
@@ -579,7 +656,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   if (failure) std::rethrow_exception(failure);
 
   auto passes = [&](const CandidateFit& c, double held_ref) {
-    return c.heldout_after <= (1.0 - opt.min_heldout_gain) * held_ref && c.delta_bic < -opt.bic_threshold;
+    return c.heldout_after <= (1.0 - opt.min_heldout_gain) * held_ref && c.delta_bic < -opt.bic_threshold && credible(c);
   };
   for (CandidateFit& c : fits) c.significant = passes(c, held0);
   std::sort(fits.begin(), fits.end(), [](const CandidateFit& a, const CandidateFit& b) {
@@ -641,7 +718,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       }
       // Against the single effect: held-out gain and ΔBIC relative to it.
       const double dbic = pair.delta_bic - best.delta_bic;
-      pair.significant = pair.heldout_after <= (1.0 - opt.min_heldout_gain) * best.heldout_after && dbic < -opt.bic_threshold;
+      pair.significant = pair.heldout_after <= (1.0 - opt.min_heldout_gain) * best.heldout_after && dbic < -opt.bic_threshold && credible(pair);
       if (opt.progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
         opt.progress("fitted " + pair.name() + ": held-out NRMSE " + detail::num(pair.heldout_after) + " (" +

@@ -55,7 +55,8 @@ std::string Effect::describe() const {
     case EffectKind::CentrifugalStiffening:
       return "axial foreshortening kept in the kinematics (dynamics.geometric_stiffening)";
     case EffectKind::StiffnessError: return "flexural rigidity EI scaled by a factor (links[].flexural_rigidity)";
-    case EffectKind::SensorGain: return "calibration gain of sensor '" + sensor + "' (sensors[].gain)";
+    case EffectKind::SensorGain:
+      return "calibration gain of sensor '" + sensor + "', negative when it reads with the opposite sign (sensors[].gain)";
     case EffectKind::SensorBias: return "offset of sensor '" + sensor + "' (sensors[].bias)";
     case EffectKind::Backlash: return "gearbox backlash (dead band) in a stiff gear spring (joints[0].actuator.backlash)";
     case EffectKind::DeadZone: return "actuator dead zone (joints[0].actuator.dead_zone)";
@@ -180,7 +181,9 @@ std::vector<Effect> candidate_effects(const Scenario& nominal) {
   add(EffectKind::StiffnessError, {{"factor", "", 0.5, 1.5, 1.0, false, 1.0}});
   for (const SensorSpec& sen : nominal.sensors) {
     if (sen.kind == SensorKind::TipPosition) continue;  // two columns; gain/bias per column not modelled
-    add(EffectKind::SensorGain, {{"gain", "", 0.5, 1.5, 1.0, false, 1.0}}, sen.name);
+    // negative gains too: a channel logged with the opposite sign convention (a strain gauge wired the other
+    // way round) is the most common calibration mismatch of real rigs
+    add(EffectKind::SensorGain, {{"gain", "", -1.5, 1.5, 1.0, false, 1.0}}, sen.name);
     add(EffectKind::SensorBias, {{"bias", "", -1.0, 1.0, 0.0}}, sen.name);  // bounds set from the recording
   }
   add(EffectKind::Backlash, {{"gap", "rad", 1e-5, 0.05, 1e-3, true, 1e-5}});

@@ -25,6 +25,9 @@ Recording load_recording(const std::string& path, const Scenario& scenario, cons
     for (std::size_t j = 1; j <= scenario.arm.links.size(); ++j) r.input_names.push_back("tau" + std::to_string(j));
   if (r.input_names.empty())
     throw InputError(path + ": the scenario names no input column (input: {file, column}) to replay");
+  if (scenario.controller.kind != ControllerKind::None && r.input_names.size() != scenario.arm.links.size())
+    throw InputError(path + ": " + std::to_string(r.input_names.size()) + " command columns for a controller of " +
+                     std::to_string(scenario.arm.links.size()) + " joints (one per joint, e.g. --input-column i1_cmd,i2_cmd)");
   r.channel_names = sensor_columns(scenario.sensors);
   if (r.channel_names.empty()) throw InputError(path + ": the scenario has no sensors to compare the recording with");
   CsvReadOptions options;

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace flexlink::detail {
 
@@ -181,7 +182,7 @@ void ReplayProblem::segment_start(Scenario& s, std::size_t first) const {
     int cnt = 0;
     for (std::size_t k = first; k < std::min(first + 15, samples()); ++k) {
       const double y = rec->channels[static_cast<std::size_t>(m)][k];
-      if (!std::isfinite(y)) continue;
+      if (!std::isfinite(y) || sen.gain == 0.0) continue;
       const double tk = rec->t[k] - rec->t[first], th = (y - sen.bias) / sen.gain;
       st += tk, sy += th, stt += tk * tk, sty += tk * th, ++cnt;
     }
@@ -196,8 +197,11 @@ double ReplayProblem::sse(const Channels& sim, std::size_t c, int set) const {
   double s = 0.0;
   for (std::size_t k = 0; k < samples(); ++k) {
     if (!in_set(k, set)) continue;
+    if (!std::isfinite(measured[c][k])) continue;  // a missing sample
     const double r = measured[c][k] - sim[c][k];
-    if (std::isfinite(r)) s += r * r;
+    // a model that predicts no finite number where the sensor read one explains nothing (never "no residual")
+    if (!std::isfinite(r)) return std::numeric_limits<double>::infinity();
+    s += r * r;
   }
   return s;
 }
@@ -208,8 +212,9 @@ Eigen::VectorXd ReplayProblem::train_residual(const Channels& sim) const {
     const double w = 1.0 / std::sqrt(variance(c, 0));
     for (std::size_t k = 0; k < samples(); ++k) {
       if (!in_set(k, 0)) continue;
-      const double e = measured[c][k] - sim[c][k];
-      r.push_back(std::isfinite(e) ? w * e : 0.0);
+      // a missing sample counts 0; a non-finite prediction of a measured one stays non-finite (its fit's cost is
+      // then rejected), never 0
+      r.push_back(std::isfinite(measured[c][k]) ? w * (measured[c][k] - sim[c][k]) : 0.0);
     }
   }
   return Eigen::Map<Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));

@@ -67,11 +67,24 @@ std::string escape_html(const std::string& s) {
   return o;
 }
 
+// "torque 0.00379 N m, 95 % 0.00361 to 0.00397" per parameter, "; " between them
+std::string values_text(const CandidateFit& c) {
+  std::string s;
+  for (std::size_t e = 0; e < c.effects.size(); ++e)
+    for (std::size_t k = 0; k < c.effects[e].params.size(); ++k) {
+      const EffectParameter& p = c.effects[e].params[k];
+      const std::string unit = p.unit.empty() ? "" : " " + p.unit;
+      s += (s.empty() ? "" : "; ") + (c.effects.size() > 1 ? c.effects[e].name() + "." : std::string()) + p.name + " " +
+           num(c.values[e][k], 3) + unit + ", 95 % " + num(c.interval[e][k].first, 3) + " to " + num(c.interval[e][k].second, 3);
+    }
+  return s;
+}
+
 std::string candidate_json(const CandidateFit& c, const std::string& indent) {
   std::ostringstream o;
   o << indent << "{\"name\": " << q(c.name()) << ", \"parameters\": {";
   bool first = true;
-  std::ostringstream u;
+  std::ostringstream u, iv, ab;
   for (std::size_t e = 0; e < c.effects.size(); ++e) {
     const Effect& eff = c.effects[e];
     const std::string prefix = c.effects.size() > 1 ? eff.name() + "." : "";
@@ -82,10 +95,14 @@ std::string candidate_json(const CandidateFit& c, const std::string& indent) {
     for (std::size_t k = 0; k < eff.params.size(); ++k) {
       o << (first ? "" : ", ") << q(prefix + eff.params[k].name) << ": " << num(c.values[e][k], 8);
       u << (u.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": " << num(c.uncertainty[e][k], 3);
+      iv << (iv.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": [" << num(c.interval[e][k].first, 4) << ", "
+         << num(c.interval[e][k].second, 4) << "]";
+      if (c.at_bound[e][k]) ab << (ab.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name);
       first = false;
     }
   }
-  o << "}, \"uncertainty\": {" << u.str() << "}, \"evidence\": " << q(c.evidence)
+  o << "}, \"uncertainty\": {" << u.str() << "}, \"interval95\": {" << iv.str() << "}, \"at_bound\": [" << ab.str()
+    << "], \"evidence\": " << q(c.evidence)
     << ", \"nrmse_before\": " << num(c.nrmse_before) << ", \"nrmse_after\": " << num(c.nrmse_after)
     << ", \"heldout_nrmse_before\": " << num(c.heldout_before) << ", \"heldout_nrmse_after\": " << num(c.heldout_after)
     << ", \"delta_bic\": " << num(c.delta_bic) << ", \"screening\": " << num(c.screening, 4)
@@ -256,7 +273,9 @@ std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recor
   for (std::size_t c = 0; c < d.channels.size(); ++c)
     o << (c ? ", " : "") << "{\"name\": " << q(d.channels[c]) << ", \"missing\": " << d.missing[c]
       << ", \"nrmse_nominal\": " << num(d.channel_nrmse_before[c])
-      << ", \"nrmse_fitted\": " << num(d.selected.empty() ? d.channel_nrmse_before[c] : d.selected[0].channel_nrmse_after[c]) << "}";
+      << ", \"nrmse_fitted\": " << num(d.selected.empty() ? d.channel_nrmse_before[c] : d.selected[0].channel_nrmse_after[c])
+      << ", \"heldout_nominal\": " << num(d.channel_heldout_before[c])
+      << ", \"heldout_fitted\": " << num(d.selected.empty() ? d.channel_heldout_before[c] : d.selected[0].channel_heldout_after[c]) << "}";
   o << "],\n  \"effects\": [\n";
   for (std::size_t i = 0; i < d.selected.size(); ++i) o << candidate_json(d.selected[i], "    ") << (i + 1 < d.selected.size() ? ",\n" : "\n");
   o << "  ],\n  \"candidates\": [\n";
@@ -277,6 +296,14 @@ std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recor
   return o.str();
 }
 
+std::string verdict_line(const Diagnosis& d) {
+  if (d.selected.empty()) return d.verdict;
+  const CandidateFit& c = d.selected[0];
+  const std::string v = values_text(c);
+  return d.verdict + " (" + v + (v.empty() ? "" : "; ") + "held-out NRMSE " + num(c.heldout_before) + " -> " +
+         num(c.heldout_after) + ")";
+}
+
 std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recording& rec) {
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>flexdiag: " << escape_html(nominal.name)
@@ -291,11 +318,8 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
   if (!d.selected.empty()) {
     const CandidateFit& c = d.selected[0];
     o << " — ";
-    for (std::size_t e = 0; e < c.effects.size(); ++e)
-      for (std::size_t k = 0; k < c.effects[e].params.size(); ++k)
-        o << escape_html(c.effects[e].name() + "." + c.effects[e].params[k].name) << " = " << num(c.values[e][k], 4) << " ± "
-          << num(c.uncertainty[e][k], 2) << " " << escape_html(c.effects[e].params[k].unit) << "; ";
-    o << "held-out NRMSE " << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << ".<br><small>"
+    const std::string v = values_text(c);
+    o << escape_html(v) << (v.empty() ? "" : "; ") << "held-out NRMSE " << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << ".<br><small>"
       << escape_html(c.evidence) << "</small>";
   }
   o << "</p>\n";

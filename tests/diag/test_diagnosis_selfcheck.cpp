@@ -128,3 +128,65 @@ TEST(DiagnosisSelfCheck, CleanRecordingNothingMissing) {
     }
   }
 }
+
+// The Coulomb case's 95 % interval (batch means over 20 time batches, Student's t) contains the concealed
+// 0.004 N m and is not degenerate; verdict_line prints it.
+TEST(DiagnosisSelfCheck, TheIntervalCoversTheConcealedValue) {
+  const Case c = make_case("coulomb_interval", [](Scenario& s) {
+    s.arm.joints[0].friction.coulomb = 0.004;
+    s.arm.joints[0].friction.coulomb_velocity = 0.01;
+  });
+  DiagnosisOptions opt;
+  opt.replay = ReplayMode::OpenLoop;
+  const Diagnosis d = diagnose(c.nominal, c.rec, opt);
+  ASSERT_EQ(d.verdict, "missing: coulomb_friction");
+  const auto [lo, hi] = d.selected[0].interval[0][0];
+  EXPECT_LT(lo, 0.004);
+  EXPECT_GT(hi, 0.004);
+  EXPECT_GT(hi - lo, 1e-3 * 0.004);  // not the white-noise σ of a cost that rounding made a staircase
+  EXPECT_NE(verdict_line(d).find(", 95 % "), std::string::npos) << verdict_line(d);
+}
+
+// A strain gauge wired the other way round (the recording's channel is −1 × the model's): named sensor_gain
+// with a negative gain, −1 within 1 % and inside its 95 % interval.
+TEST(DiagnosisSelfCheck, AReversedStrainGaugeIsANegativeGain) {
+  const Case c = make_case("reversed_gauge", [](Scenario& s) { s.sensors[1].gain = -1.0; });
+  DiagnosisOptions opt;
+  opt.replay = ReplayMode::OpenLoop;
+  const Diagnosis d = diagnose(c.nominal, c.rec, opt);
+  ASSERT_EQ(d.verdict, "missing: sensor_gain") << verdict_line(d);
+  EXPECT_EQ(d.selected[0].effects[0].sensor, "strain_base");
+  EXPECT_NEAR(d.selected[0].values[0][0], -1.0, 0.01);
+  EXPECT_LT(d.selected[0].interval[0][0].first, -1.0);
+  EXPECT_GT(d.selected[0].interval[0][0].second, -1.0);
+}
+
+// EI twice the nominal lies beyond stiffness_error's search (0.5-1.5): the fit ends at the bound and is reported
+// as such, never as a finding.
+TEST(DiagnosisSelfCheck, AFitThatEndsAtABoundIsNotAFinding) {
+  const Case c = make_case("stiff", [](Scenario& s) { s.arm.links[0].flexural_rigidity *= 2.0; });
+  DiagnosisOptions opt;
+  opt.replay = ReplayMode::OpenLoop;
+  const Diagnosis d = diagnose(c.nominal, c.rec, opt);
+  bool seen = false;
+  for (const CandidateFit& f : d.candidates) {
+    if (f.effects.size() != 1 || f.effects[0].kind != EffectKind::StiffnessError) continue;
+    seen = true;
+    EXPECT_DOUBLE_EQ(f.values[0][0], 1.5);
+    ASSERT_EQ(f.at_bound[0].size(), 1u);
+    EXPECT_TRUE(f.at_bound[0][0]);
+    EXPECT_FALSE(f.significant);
+    EXPECT_NE(f.evidence.find("ended at a bound of its search"), std::string::npos) << f.evidence;
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_NE(d.verdict, "missing: stiffness_error");
+}
+
+// A replay predicts a sensor's mean reading: the model's channels are not rounded to the sensors' resolution
+// (rounding would make the fit's cost a staircase in every parameter).
+TEST(DiagnosisSelfCheck, TheReplayDoesNotRoundToTheResolution) {
+  Case c = make_case("resolution", [](Scenario&) {});
+  c.nominal.sensors[1].resolution = 1e-3;  // coarser than the whole strain signal
+  const Scenario s = replay_scenario(c.nominal, c.rec, ReplayMode::OpenLoop);
+  for (const SensorSpec& sen : s.sensors) EXPECT_EQ(sen.resolution, 0.0) << sen.name;
+}

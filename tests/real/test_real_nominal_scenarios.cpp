@@ -10,22 +10,10 @@
 #include "flexlink/io/csv.hpp"
 #include "flexlink/io/run.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "support/paths.hpp"
+#include "support/real_data.hpp"
 
 namespace flexlink {
-namespace {
-
-// The recording a nominal scenario names on its first line, "# recording: PATH" (relative to the scenario).
-std::string recording_of(const std::string& scenario) {
-  std::ifstream f(scenario);
-  std::string line;
-  std::getline(f, line);
-  const std::string tag = "# recording: ";
-  if (line.rfind(tag, 0) != 0) return "";
-  return (std::filesystem::path(scenario).parent_path() / line.substr(tag.size())).lexically_normal().string();
-}
-
-}  // namespace
+using test::recording_of;
 
 // asen2003-rotflex (SRV02, flexible link, hub P loop, run flexarm_K1_6), built from the lab's parameters. The link's
 // stiffness EI = K_arm L/3 (the lab's lumped spring read as the cantilever's tip stiffness) puts the clamped first

@@ -7,16 +7,10 @@
 #include "flexlink/control/rig_feedback.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/io/scenario.hpp"
-#include "support/paths.hpp"
+#include "support/real_data.hpp"
 
 namespace flexlink {
-namespace {
-
-std::string real_data(const std::string& file) {
-  return (std::filesystem::path(test::source_dir()) / ".." / "shared" / "data" / "real" / file).lexically_normal().string();
-}
-
-}  // namespace
+using test::real_data;
 
 // Quanser 2DSFL (quanser-2dsfl/lqr_sqwave_last20s.csv, 2026 run, 500 Hz): the per-stage LQR of the rig's files,
 // K1 = (15.811388, −42.931266, 2.182528, −0.706541), K2 = (15.811388, −40.334902, 0.423885, −0.710903) on

@@ -18,6 +18,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flexlink/ident/effects.hpp"
@@ -71,11 +72,18 @@ struct SpectralFinding {
 struct CandidateFit {
   std::vector<Effect> effects;                //!< one, or two for a combination
   std::vector<std::vector<double>> values;    //!< fitted parameters per effect
-  std::vector<std::vector<double>> uncertainty;  //!< 1σ from the Gauss-Newton Hessian (white-residual assumption)
+  //! 1σ per parameter: a batch-means sandwich over 20 time batches, so that residuals correlated in time
+  //! (model-form error) widen it (diagnosis.cpp, uncertainty())
+  std::vector<std::vector<double>> uncertainty;
+  //! 95 % interval per parameter (Student's t with 19 degrees of freedom), clipped to the search bounds
+  std::vector<std::vector<std::pair<double, double>>> interval;
+  //! per parameter: the fit ended at a bound of its search interval (a bound is not a finding)
+  std::vector<std::vector<char>> at_bound;
   double screening = 0.0;       //!< share of the nominal training residual its first-order sensitivity explains
   double nrmse_before = 0.0, nrmse_after = 0.0;        //!< training blocks
   double heldout_before = 0.0, heldout_after = 0.0;    //!< held-out blocks
   std::vector<double> channel_nrmse_after;             //!< per channel, all samples
+  std::vector<double> channel_heldout_after;           //!< per channel, held-out blocks
   double delta_bic = 0.0;
   bool significant = false;
   int evaluations = 0;
@@ -94,6 +102,7 @@ struct Diagnosis {
   std::vector<std::vector<double>> fitted;     //!< replay of the selected model (= nominal without a verdict)
   std::vector<char> heldout;                   //!< per sample: in a held-out block
   std::vector<double> channel_nrmse_before;    //!< per channel, all samples
+  std::vector<double> channel_heldout_before;  //!< per channel, held-out blocks
   std::vector<std::size_t> missing;            //!< missing samples per channel
   std::vector<ResidualWindow> windows;         //!< strongest first
   std::vector<SpectralFinding> spectral;

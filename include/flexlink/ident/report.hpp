@@ -11,6 +11,9 @@
 
 namespace flexlink {
 
+//! The verdict in one line with every fitted value and its 95 % interval, e.g. "missing: coulomb_friction
+//! (torque 0.00379 N m, 95 % 0.00361 to 0.00397; held-out NRMSE 0.107 -> 0.0154)".
+std::string verdict_line(const Diagnosis& d);
 //! report.json text.
 std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recording& recording);
 //! report.html text (inline SVG; no scripts, no external resources).
