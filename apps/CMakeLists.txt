@@ -1,4 +1,4 @@
-foreach(app flexsim flexmodes flextraj flexdiag flexrecord)
+foreach(app flexsim flexmodes flextraj flexdiag flexrecord flexid)
   add_executable(${app} ${app}.cpp)
   target_link_libraries(${app} PRIVATE flexlink::flexlink)
   target_compile_options(${app} PRIVATE -Wall -Wextra -Wpedantic)

@@ -192,6 +192,22 @@ foreach(bad 2.5 inf)
     -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --threads: expected an integer >= 1, got '${bad}'"
     -DMUST_NOT_EXIST=${APP_OUT}/diag_threads)
 endforeach()
+# flexid (issue #14 item 4): help/version and bad input (exit 2, one line, no output directory).
+flexlink_app_test(app.flexid.help -DCMD=$<TARGET_FILE:flexid> -DARGS=--help "-DSTDOUT_REGEX=usage: flexid --recording")
+flexlink_app_test(app.flexid.version -DCMD=$<TARGET_FILE:flexid> -DARGS=--version "-DSTDOUT_REGEX=flexid \\(flexlink\\) ${PROJECT_VERSION}")
+flexlink_app_test(app.flexid.missing_out -DCMD=$<TARGET_FILE:flexid>
+  "-DARGS=--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv|--input|tau1|--output|hub_angle"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=--recording, --input, --output and --out are all required")
+flexlink_app_test(app.flexid.no_column -DCMD=$<TARGET_FILE:flexid>
+  "-DARGS=--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv|--input|tau1|--output|nowhere|--out|${APP_OUT}/id_bad"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=open_clean.csv: no column 'nowhere'" -DMUST_NOT_EXIST=${APP_OUT}/id_bad)
+flexlink_app_test(app.flexid.bad_band -DCMD=$<TARGET_FILE:flexid>
+  "-DARGS=--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv|--input|tau1|--output|hub_angle|--out|${APP_OUT}/id_bad|--band|5,2"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --band: F_MAX must exceed F_MIN" -DMUST_NOT_EXIST=${APP_OUT}/id_bad)
+# A recording with its input in it: the modes of the open-loop truth-plant run (strain gauge), the report written.
+flexlink_app_test(app.flexid.open_recording -DCMD=$<TARGET_FILE:flexid>
+  "-DARGS=--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_clean.csv|--input|tau1|--output|strain_base|--out|${APP_OUT}/id_open|--max-modes|4"
+  "-DSTDOUT_REGEX=mode 1: [0-9.]+ Hz" -DMUST_EXIST=${APP_OUT}/id_open/identification.json)
 # --input-column takes one column per joint, comma separated: an empty name, or a count that does not match a
 # closed loop's joints, is refused.
 flexlink_app_test(app.flexdiag.input_column_empty_name -DCMD=$<TARGET_FILE:flexdiag>

@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "flexlink/ident/diagnosis.hpp"
+#include "flexlink/ident/identify.hpp"
+#include "flexlink/io/csv.hpp"
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/ident/report.hpp"
 #include "flexlink/io/scenario.hpp"
@@ -46,6 +48,27 @@ TEST(RealDiagnosis, Asen2003RotflexNamesTheReversedGaugeAndTheFriction) {
       EXPECT_GT(c.interval[0][0].second - c.interval[0][0].first, 0.1 * c.values[0][0]);
     }
   EXPECT_TRUE(friction);
+}
+
+// daisy-robot-arm (no parameters: identification only; Ts unknown, so frequencies in cycles per sample): the
+// identified modes include the arm's two spectral peaks, 0.056-0.062 and 0.126 cycles/sample (the dataset
+// README's empirical transfer estimate), each within 5 %.
+TEST(RealIdentification, DaisyRobotArmFindsTheSpectralPeaks) {
+  const std::string path = test::real_data("daisy-robot-arm/robot_arm.csv");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const CsvTable t = read_csv(path);
+  IdentifyOptions opt;
+  opt.real_poles = 0;
+  opt.f_min = 0.01, opt.f_max = 0.25;  // the input's energy lies below 0.2 cycles/sample
+  const Identification id = identify(t.column("u"), {t.column("y")}, {"y"}, 1.0, opt);
+  std::string found;
+  for (const IdentifiedMode& m : id.modes) found += std::to_string(m.frequency) + " (ζ " + std::to_string(m.damping) + ") ";
+  RecordProperty("modes", found);
+  for (double peak : {0.059, 0.126}) {
+    bool near = false;
+    for (const IdentifiedMode& m : id.modes) near = near || std::abs(m.frequency / peak - 1.0) < 0.05;
+    EXPECT_TRUE(near) << "no mode within 5 % of " << peak << " cycles/sample: " << found;
+  }
 }
 
 }  // namespace flexlink
