@@ -65,7 +65,10 @@ int main(int argc, char** argv) {
       a = b + 1;
     }
     const Recording rec = load_recording(recording, nominal, columns);
-    if (!quiet) opt.progress = [](const std::string& line) { std::cerr << "flexdiag: " << line << "\n"; };
+    if (!quiet) {
+      opt.progress = [](const std::string& line) { std::cerr << "flexdiag: " << line << "\n"; };
+      for (const std::string& n : rec.notes) std::cerr << "flexdiag: note: " << n << "\n";
+    }
     const Diagnosis d = diagnose(nominal, rec, opt);
     write_diagnosis(out, d, nominal, rec);
     if (!quiet) {

@@ -239,6 +239,14 @@ double bic_delta(double J1, double J0, std::size_t N, std::size_t k) {
   return n * std::log(std::max(J1, 1e-300) / std::max(J0, 1e-300)) + static_cast<double>(k) * std::log(n);
 }
 
+// The smallest and largest finite value of a channel (lo > hi when there is none).
+std::pair<double, double> finite_range(const std::vector<double>& v) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double x : v)
+    if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+  return {lo, hi};
+}
+
 // Why a fit is not a finding, or "": a parameter ended at a bound of its search other than the one where the
 // effect is absent (the fit wanted to go further: the model form does not fit), or an effect's main (first)
 // parameter has a 95 % interval that contains the value without the effect.
@@ -339,6 +347,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   P.channels = recording.channel_names;
   P.measured = recording.channels;
   D.missing = recording.missing;
+  D.notes = recording.notes;
 
   // ---- replay mode --------------------------------------------------------------------------------
   ReplayMode mode = opt.replay;
@@ -398,6 +407,10 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   };
   P.mode = mode;
   variances();
+  for (std::size_t c = 0; c < P.channels.size(); ++c)
+    if (const auto [lo, hi] = finite_range(P.measured[c]); !(hi > lo))
+      throw InputError(recording.path + ": column '" + P.channels[c] +
+                       "' is constant wherever it is recorded: nothing to compare the model with (remove the sensor from the scenario)");
   const auto t_nominal = std::chrono::steady_clock::now();
   Channels nominal_sim = P.run(nominal);
   const double nominal_replay_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_nominal).count();
@@ -441,9 +454,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
   for (Effect& e : candidates) {  // sensor bias bounds: ± the measured channel's range
     if (e.kind != EffectKind::SensorBias) continue;
     const int c = recording.channel(e.sensor);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (double v : recording.channels[static_cast<std::size_t>(c)])
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    const auto [lo, hi] = finite_range(recording.channels[static_cast<std::size_t>(c)]);
     const double range = std::isfinite(hi - lo) && hi > lo ? hi - lo : 1.0;
     e.params[0].lower = -0.5 * range;
     e.params[0].upper = 0.5 * range;

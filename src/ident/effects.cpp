@@ -47,7 +47,9 @@ std::string Effect::describe() const {
       return "Kelvin-Voigt structural damping D = (2ζ_1/ω_1c) K, ω_1c the first clamped frequency: ζ_j = ζ_1 ω_j/ω_1c added to every mode (modes.damping_ratio)";
     case EffectKind::PayloadMass: return "extra tip payload mass (payload.mass)";
     case EffectKind::Gravity: return "gravity in a plane tilted from the horizontal, g = (0, −9.81 sin tilt) (gravity)";
-    case EffectKind::ActuatorLag: return "first-order actuator lag T_a τ̇ = u − τ (joints[0].actuator.lag)";
+    case EffectKind::ActuatorLag:
+      return "first-order actuator lag T_a τ̇ = u − τ (joints[0].actuator.lag; on a motor joint the current loop's lag motor.current_lag, "
+             "or a voltage drive's L/R through motor.inductance)";
     case EffectKind::TimeDelay: return "pure delay of the applied torque (joints[0].actuator.delay)";
     case EffectKind::UnmodelledMode: return "one more mode of the last link's basis (modes.count + 1)";
     case EffectKind::JointCompliance:
@@ -59,7 +61,7 @@ std::string Effect::describe() const {
       return "calibration gain of sensor '" + sensor + "', negative when it reads with the opposite sign (sensors[].gain)";
     case EffectKind::SensorBias: return "offset of sensor '" + sensor + "' (sensors[].bias)";
     case EffectKind::Backlash: return "gearbox backlash (dead band) in a stiff gear spring (joints[0].actuator.backlash)";
-    case EffectKind::DeadZone: return "actuator dead zone (joints[0].actuator.dead_zone)";
+    case EffectKind::DeadZone: return "actuator dead zone, on a motor joint the amplifier's dead band on the command (joints[0].actuator.dead_zone)";
     case EffectKind::Stiction: return "Coulomb friction with a Stribeck breakaway excess (joints[0].friction.coulomb, stiction)";
   }
   return "";
@@ -105,7 +107,12 @@ void Effect::apply(Scenario& s, const std::vector<double>& p) const {
     }
     case EffectKind::PayloadMass: arm.payload.mass += p[0]; break;
     case EffectKind::Gravity: arm.gravity = Eigen::Vector2d(0.0, -kStandardGravity * std::sin(p[0])); break;
-    case EffectKind::ActuatorLag: joint.actuator.lag = p[0]; break;
+    case EffectKind::ActuatorLag:
+      // on a DC-motor joint the drive's own lag: a current drive's loop lag, a voltage drive's armature L/R
+      if (!joint.motor.active()) joint.actuator.lag = p[0];
+      else if (joint.motor.command == MotorCommand::Current) joint.motor.current_lag = p[0];
+      else joint.motor.inductance = p[0] * joint.motor.resistance;
+      break;
     case EffectKind::TimeDelay: joint.actuator.delay = p[0]; break;
     case EffectKind::UnmodelledMode: {
       ModesSpec& m = last.modes;
@@ -187,7 +194,9 @@ std::vector<Effect> candidate_effects(const Scenario& nominal) {
     add(EffectKind::SensorBias, {{"bias", "", -1.0, 1.0, 0.0}}, sen.name);  // bounds set from the recording
   }
   add(EffectKind::Backlash, {{"gap", "rad", 1e-5, 0.05, 1e-3, true, 1e-5}});
-  add(EffectKind::DeadZone, {{"width", "N m", 0.0, torque_scale, 0.01}});
+  // on a DC-motor joint the dead band of the amplifier, in the command's unit
+  const MotorSpec& motor = arm.joints.at(0).motor;
+  add(EffectKind::DeadZone, {{"width", !motor.active() ? "N m" : motor.command == MotorCommand::Voltage ? "V" : "A", 0.0, torque_scale, 0.01}});
   add(EffectKind::Stiction, {{"coulomb", "N m", 0.0, torque_scale, 0.01}, {"breakaway", "N m", 0.0, torque_scale, 0.01}});
   return out;
 }

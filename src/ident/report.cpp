@@ -292,6 +292,8 @@ std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recor
       << ", \"model_hz\": " << (s.model_hz > 0 ? num(s.model_hz) : "null") << ", \"measured_bandwidth_hz\": " << num(s.measured_decay)
       << ", \"model_bandwidth_hz\": " << (s.model_hz > 0 ? num(s.model_decay) : "null") << ", \"what\": " << q(s.what) << "}";
   }
+  o << "],\n  \"notes\": [";
+  for (std::size_t i = 0; i < d.notes.size(); ++i) o << (i ? ", " : "") << q(d.notes[i]);
   o << "],\n  \"run_time\": " << num(d.run_time, 4) << "\n}\n";
   return o.str();
 }
@@ -314,6 +316,7 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
   o << "<h1>flexdiag report</h1>\n<p>Scenario <code>" << escape_html(nominal.path) << "</code>, recording <code>"
     << escape_html(rec.path) << "</code> (" << rec.samples() << " samples, one every " << num(rec.sample_period * 1e3, 4)
     << " ms). Replay: <b>" << to_string(d.replay) << "</b> — " << escape_html(d.replay_reason) << ".</p>\n";
+  for (const std::string& n : d.notes) o << "<p><b>Set aside:</b> " << escape_html(n) << ".</p>\n";
   o << "<p>Verdict: <span class='" << (d.selected.empty() ? "ok" : "miss") << "'>" << escape_html(d.verdict) << "</span>";
   if (!d.selected.empty()) {
     const CandidateFit& c = d.selected[0];
@@ -402,9 +405,12 @@ std::string fitted_yaml(const Diagnosis& d, const Scenario& nominal, const Recor
   root["gravity"] = g;
   if (f.arm.geometric_stiffening) root["dynamics"]["geometric_stiffening"] = true;
   YAML::Node joints(YAML::NodeType::Sequence);
+  const YAML::Node given = root["joints"];
   for (std::size_t j = 0; j < f.arm.joints.size(); ++j) {
     const JointSpec& js = f.arm.joints[j];
-    YAML::Node joint, fr, act;
+    // the nominal's joint (its motor) with the keys an effect may have changed written over it
+    YAML::Node joint = given && given.IsSequence() && j < given.size() ? YAML::Clone(given[j]) : YAML::Node(YAML::NodeType::Map);
+    YAML::Node fr, act;
     fr["viscous"] = js.friction.viscous;
     fr["coulomb"] = js.friction.coulomb;
     fr["coulomb_velocity"] = js.friction.coulomb_velocity;
@@ -417,12 +423,23 @@ std::string fitted_yaml(const Diagnosis& d, const Scenario& nominal, const Recor
     if (a.joint_stiffness > 0) act["joint_stiffness"] = a.joint_stiffness, act["motor_inertia"] = a.motor_inertia;
     if (a.backlash > 0) act["backlash"] = a.backlash;
     if (act.size() > 0) joint["actuator"] = act;
+    else joint.remove("actuator");
+    if (js.motor.active() && joint["motor"]) {
+      if (js.motor.current_lag > 0) joint["motor"]["current_lag"] = js.motor.current_lag;
+      if (js.motor.inductance > 0) joint["motor"]["inductance"] = js.motor.inductance;
+    }
     joints.push_back(joint);
   }
   root["joints"] = joints;
   for (std::size_t k = 0; k < f.sensors.size(); ++k) {
     if (f.sensors[k].gain != 1.0) root["sensors"][k]["gain"] = f.sensors[k].gain;
     if (f.sensors[k].bias != 0.0) root["sensors"][k]["bias"] = f.sensors[k].bias;
+  }
+  // Files the nominal names relative to itself (a controller's reference column) are absolute in fitted.yaml,
+  // which is written elsewhere.
+  if (YAML::Node ref = root["controller"]["reference"]; ref && ref.IsMap() && ref["file"]) {
+    const fs::path file = ref["file"].as<std::string>();
+    if (file.is_relative()) ref["file"] = fs::absolute(fs::path(nominal.path).parent_path() / file).lexically_normal().string();
   }
   // Replay: the recording's torque (open loop) or the scenario's controller (closed loop).
   const Scenario rs = replay_scenario(f, rec, closed ? ReplayMode::ClosedLoop : ReplayMode::OpenLoop);

@@ -742,8 +742,9 @@ std::vector<JointSpec> Parser::joints(const Value& v, std::size_t count) const {
         x.current_lag = nonnegative(*v);
       }
       if (const Value* v = mo.find("voltage_limit"); v && !voltage) fail(*v, "goes with command: voltage (a current drive has current_limit)");
-      if (spec.actuator.active())
-        fail(*m, "a motor and an actuator (delay, lag, dead zone, joint spring) on one joint are not modelled together");
+      if (const ActuatorSpec& a = spec.actuator; a.delay > 0.0 || a.lag > 0.0 || a.joint_stiffness > 0.0)
+        fail(*m, "a motor and an actuator delay, lag or joint spring on one joint are not modelled together (a current drive's "
+                 "loop lag is motor.current_lag; the amplifier's dead band is actuator.dead_zone, in the command's unit)");
     }
     out.push_back(spec);
   }

@@ -69,14 +69,20 @@ struct Integration {
     const double w = act[j].dead_zone;
     return a > w ? a - w : (a < -w ? a + w : 0.0);
   }
+  // Joint j's motor command (A or V) through the amplifier's dead band (actuator.dead_zone, in the command's unit).
+  double motor_command(int j) const {
+    const double a = u(j), w = act[j].dead_zone;
+    if (!(w > 0.0)) return a;
+    return a > w ? a - w : (a < -w ? a + w : 0.0);
+  }
   // The armature current of joint j's motor: a current drive's command (or its lagged state), a voltage drive's
   // (v − K_e N θ̇)/R (or its inductance state), through the amplifier's current limit.
   double current(int j, const double* x) const {
     const MotorSpec& m = dc[j];
     double i = 0.0;
     if (current_index[j] >= 0) i = x[current_index[j]];
-    else if (m.command == MotorCommand::Current) i = u(j);
-    else i = (u(j) - m.back_emf * m.gear_ratio * encoder_rate(j, x)) / m.resistance;
+    else if (m.command == MotorCommand::Current) i = motor_command(j);
+    else i = (motor_command(j) - m.back_emf * m.gear_ratio * encoder_rate(j, x)) / m.resistance;
     const double lim = m.current_limit;
     return lim > 0.0 ? std::max(-lim, std::min(lim, i)) : i;
   }
@@ -190,8 +196,8 @@ int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
     if (const int l = in.lag_index[j]; l >= 0) xd(l) = (in.u(j) - x(l)) / in.act[j].lag;  // T_a τ̇_a = u − τ_a
     if (const int c = in.current_index[j]; c >= 0) {
       const MotorSpec& mo = in.dc[j];
-      if (mo.command == MotorCommand::Current) xd(c) = (in.u(j) - x(c)) / mo.current_lag;  // T_i i̇ = i_c − i
-      else xd(c) = (in.u(j) - mo.resistance * x(c) - mo.back_emf * mo.gear_ratio * in.encoder_rate(j, xp)) / mo.inductance;  // L i̇ = v − R i − K_e N θ̇
+      if (mo.command == MotorCommand::Current) xd(c) = (in.motor_command(j) - x(c)) / mo.current_lag;  // T_i i̇ = i_c − i
+      else xd(c) = (in.motor_command(j) - mo.resistance * x(c) - mo.back_emf * mo.gear_ratio * in.encoder_rate(j, xp)) / mo.inductance;  // L i̇ = v − R i − K_e N θ̇
     }
     if (const int m = in.motor_index[j]; m >= 0) {
       const double w = x(m + 1);
@@ -340,9 +346,9 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     if (const MotorSpec& mo = in.dc[j] = joints[j].motor; mo.active()) {
       const std::string who = "joints[" + std::to_string(j) + "].motor: ";
       check_motor(mo, who);
-      if (joints[j].actuator.active())
-        throw InputError(who + "a motor and an actuator (delay, lag, dead zone, joint spring) on one joint are not modelled "
-                               "together; a current drive's loop lag is motor.current_lag");
+      if (const ActuatorSpec& a = joints[j].actuator; a.delay > 0.0 || a.lag > 0.0 || a.joint_stiffness > 0.0)
+        throw InputError(who + "a motor and an actuator delay, lag or joint spring on one joint are not modelled together "
+                               "(a current drive's loop lag is motor.current_lag; the amplifier's dead band is actuator.dead_zone)");
       if ((mo.command == MotorCommand::Current && mo.current_lag > 0.0) || (mo.command == MotorCommand::Voltage && mo.inductance > 0.0))
         in.current_index[j] = in.nx++;
     }

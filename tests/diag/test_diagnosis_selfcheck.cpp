@@ -2,12 +2,14 @@
 // the machinery (fit, selection, fitted.yaml), not the proof against the independent truth plant.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <regex>
 
+#include "flexlink/error.hpp"
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/report.hpp"
 #include "flexlink/io/csv.hpp"
@@ -189,4 +191,17 @@ TEST(DiagnosisSelfCheck, TheReplayDoesNotRoundToTheResolution) {
   c.nominal.sensors[1].resolution = 1e-3;  // coarser than the whole strain signal
   const Scenario s = replay_scenario(c.nominal, c.rec, ReplayMode::OpenLoop);
   for (const SensorSpec& sen : s.sensors) EXPECT_EQ(sen.resolution, 0.0) << sen.name;
+}
+
+// A channel with no spread (a dead sensor, or one overwritten with a constant) cannot be compared: refused with
+// the column named, before anything is fitted.
+TEST(DiagnosisSelfCheck, AConstantChannelIsRefused) {
+  Case c = make_case("constant", [](Scenario&) {});
+  std::fill(c.rec.channels[1].begin(), c.rec.channels[1].end(), 1e-3);
+  try {
+    diagnose(c.nominal, c.rec);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'strain_base' is constant"), std::string::npos) << e.what();
+  }
 }

@@ -18,7 +18,8 @@ namespace flexlink {
 // the recording's reference with the logged voltage v_motor as the compared command. Found (README "Real rigs"):
 // the tip-deflection channel reads with the opposite sign to the model's (sensor_gain −0.37, 95 % −0.56 to −0.18:
 // the magnitude is confounded with the stick-slip the model lacks, the sign is not), and the hub's friction
-// (coulomb_friction 0.058 N m at the link, 95 % 0.049 to 0.066) — the static friction the dataset's README sees.
+// (coulomb_friction 0.058 N m at the link, 95 % 0.049 to 0.066), or equally the amplifier's dead band (0.20 V,
+// 0.17 to 0.23) — the stall the dataset's README sees.
 // Asserted: the diagnosis finishes inside the 2 minutes, lowers the tip channel's held-out NRMSE by more
 // than 20 %, names the reversed sign with an interval below 0, and finds the friction significant on its own.
 TEST(RealDiagnosis, Asen2003RotflexNamesTheReversedGaugeAndTheFriction) {
@@ -48,6 +49,21 @@ TEST(RealDiagnosis, Asen2003RotflexNamesTheReversedGaugeAndTheFriction) {
       EXPECT_GT(c.interval[0][0].second - c.interval[0][0].first, 0.1 * c.values[0][0]);
     }
   EXPECT_TRUE(friction);
+  // the amplifier's dead band on the voltage explains the stall as well: 0.20 V, where the hub sticks with 0.10-0.14 V
+  bool band = false;
+  for (const CandidateFit& c : d.candidates)
+    if (c.effects.size() == 1 && c.effects[0].kind == EffectKind::DeadZone) {
+      band = c.significant;
+      EXPECT_GT(c.interval[0][0].first, 0.05);
+      EXPECT_LT(c.interval[0][0].second, 0.5);
+    }
+  EXPECT_TRUE(band);
+  // fitted.yaml keeps the rig's motor (it was dropped once: the joints were rewritten from friction and actuator only)
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "flexlink_real_asen_diag";
+  write_diagnosis(out.string(), d, nominal, rec);
+  const Scenario fitted = load_scenario((out / "fitted.yaml").string());
+  EXPECT_TRUE(fitted.arm.joints.at(0).motor.active());
+  EXPECT_EQ(fitted.arm.joints.at(0).motor.command, MotorCommand::Voltage);
 }
 
 // daisy-robot-arm (no parameters: identification only; Ts unknown, so frequencies in cycles per sample): the

@@ -6,6 +6,7 @@
 
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
+#include "flexlink/ident/effects.hpp"
 #include "flexlink/io/run.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/sim/simulate.hpp"
@@ -109,6 +110,57 @@ TEST(Motor, BackEmfDampsAFreeHubAtItsClosedFormRate) {
   const double rate = std::log(qd(1, 0) / qd(6, 0)) / 0.5;
   RecordProperty("decay_rate_1_per_s", std::to_string(rate));
   EXPECT_NEAR(rate, m.back_emf_damping() / J, 1e-9 * m.back_emf_damping() / J);
+}
+
+// The amplifier's dead band on a voltage drive (actuator.dead_zone w = 0.3 V): a free hub under a 1 V step runs up
+// to the speed where the back-EMF balances what passes the band, θ̇ = (1 − w)/(K_e N) (closed form, to 1e-6 after
+// 60 time constants), and a 0.25 V step, inside the band, never moves it (exactly 0).
+TEST(Motor, AVoltageDeadBandPassesOnlyWhatExceedsIt) {
+  ArmSpec arm;
+  LinkSpec l;
+  l.length = 0.3;
+  l.linear_density = 0.0;
+  l.flexural_rigidity = 1.0;
+  l.hub.inertia = 0.01;
+  l.modes.basis = BasisKind::Lumped;
+  l.modes.count = 1;
+  l.point_masses = {{0.3, 1e-7}};
+  arm.links.push_back(l);
+  arm.joints.resize(1);
+  arm.joints[0].motor = test_motor(MotorCommand::Voltage);
+  arm.joints[0].actuator.dead_zone = 0.3;
+  const MotorSpec& m = arm.joints[0].motor;
+  const double J = 0.01 + m.gear_ratio * m.gear_ratio * m.rotor_inertia + 1e-7 * 0.3 * 0.3;
+  const double duration = 60.0 * J / m.back_emf_damping();
+  const SimulationResult run = simulate(OneLinkPlant(arm), step(1.0, duration));
+  EXPECT_NEAR(run.qd()(run.qd().rows() - 1, 0), 0.7 / (m.back_emf * m.gear_ratio), 1e-6 * 0.7 / (m.back_emf * m.gear_ratio));
+  const SimulationResult still = simulate(OneLinkPlant(arm), step(0.25, 1.0));
+  EXPECT_EQ(still.qd().col(0).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// The diagnosis' actuator_lag on a motor joint is the drive's own lag (an actuator lag is refused there): a current
+// drive's loop lag T_i, a voltage drive's L/R; the amplifier's dead band is in the command's unit.
+TEST(Motor, TheDiagnosisDriveEffectsOnAMotorJoint) {
+  Scenario s;
+  s.arm = test::deluca_panzer(2);
+  s.arm.joints.resize(1);
+  s.arm.joints[0].motor = test_motor(MotorCommand::Voltage);
+  const std::vector<Effect> candidates = candidate_effects(s);
+  for (const Effect& e : candidates) {
+    Scenario v = s;
+    if (e.kind == EffectKind::ActuatorLag) {
+      e.apply(v, {0.01});
+      EXPECT_DOUBLE_EQ(v.arm.joints[0].motor.inductance, 0.01 * 2.0);
+      EXPECT_EQ(v.arm.joints[0].actuator.lag, 0.0);
+      Scenario c = s;
+      c.arm.joints[0].motor.command = MotorCommand::Current;
+      e.apply(c, {0.01});
+      EXPECT_DOUBLE_EQ(c.arm.joints[0].motor.current_lag, 0.01);
+    }
+    if (e.kind == EffectKind::DeadZone) {
+      EXPECT_EQ(e.params[0].unit, "V");
+    }
+  }
 }
 
 // The amplifier's current limit: a 5 A command against a 2 A limit is clipped (the run equals a 2 A command) and

@@ -1,6 +1,7 @@
 // Recordings for the diagnosis: strict reading with row/column errors, missing samples counted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -8,6 +9,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/ident/recording.hpp"
+#include "support/feliu.hpp"
 
 using namespace flexlink;
 namespace fs = std::filesystem;
@@ -94,4 +96,84 @@ TEST(Recording, TenMinutesAtOneKilohertz) {
   EXPECT_NEAR(r.t.back(), 600.0, 1e-9);
   RecordProperty("load_seconds", std::to_string(seconds));
   fs::remove(p);
+}
+
+namespace {
+// t, tau and one theta column from a function of the sample index.
+std::string channel_rows(int n, double (*theta)(int), double tau = 0.1, double dt = 1e-3) {
+  std::string s = "t,tau,theta\n";
+  for (int k = 0; k < n; ++k) s += std::to_string(k * dt) + "," + std::to_string(tau) + "," + std::to_string(theta(k)) + "\n";
+  return s;
+}
+Scenario encoder_only() {
+  Scenario s;
+  s.input.kind = InputKind::File;
+  s.input.columns = {"tau"};
+  s.sensors = {{"theta", SensorKind::JointAngle, 1, 1, 0, 0}};
+  return s;
+}
+}  // namespace
+
+// A strain gauge clipped at its amplifier's rail (a sine cut at ±0.5, three times each way): the samples at the rail
+// are set aside as missing, with a note; an encoder that comes to rest once at its maximum keeps every sample.
+TEST(Recording, SamplesStuckAtARailAreSetAsideWithANote) {
+  const Recording clipped = load_recording(
+      write("rail", channel_rows(2000, [](int k) { return std::clamp(std::sin(0.01 * k), -0.5, 0.5); })), encoder_only());
+  ASSERT_EQ(clipped.notes.size(), 2u);  // the minimum and the maximum
+  EXPECT_NE(clipped.notes[0].find("at its minimum -0.5 in 3 runs"), std::string::npos) << clipped.notes[0];
+  EXPECT_NE(clipped.notes[1].find("saturated, excluded from the fit"), std::string::npos) << clipped.notes[1];
+  EXPECT_GT(clipped.missing[0], 900u);
+  const Recording rest = load_recording(
+      write("rest", channel_rows(2000, [](int k) { return std::round(1000.0 * (1.0 - std::exp(-0.01 * k))) / 1000.0; })), encoder_only());
+  EXPECT_TRUE(rest.notes.empty()) << rest.notes[0];
+  EXPECT_EQ(rest.missing[0], 0u);
+}
+
+// A cell no model can match (1e308: its square overflows) is a missing sample with a note; a whole channel of
+// them leaves nothing, and the error says why.
+TEST(Recording, CellsBeyondAnyModelAreMissing) {
+  std::string text = channel_rows(200, [](int k) { return 0.01 * k; });
+  const std::size_t row = text.find("\n0.050000,") + 1;          // the row of t = 0.05
+  const std::size_t theta = text.find(',', text.find(',', row) + 1) + 1;
+  text.replace(theta, text.find('\n', theta) - theta, "1e308");  // its theta cell
+  const Recording r = load_recording(write("absurd", text), encoder_only());
+  EXPECT_EQ(r.missing[0], 1u);
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_NE(r.notes[0].find("1 cells infinite or beyond"), std::string::npos) << r.notes[0];
+  const std::string err = [&] {
+    try {
+      load_recording(write("absurd_all", channel_rows(200, [](int) { return 1e308; })), encoder_only());
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }();
+  EXPECT_NE(err.find("has only 0 samples that are not missing (theta: 200 cells infinite"), std::string::npos) << err;
+}
+
+// Feliu's arm (modes at 0.957 and 6.37 Hz) against a recording at 10 Hz: refused, naming the mode above the
+// Nyquist frequency and what to do.
+TEST(Recording, RefusesASamplingTooCoarseForTheModes) {
+  Scenario s = encoder_only();
+  s.arm = test::feliu_arm();
+  const std::string path = write("coarse", channel_rows(200, [](int k) { return 0.01 * k; }, 0.1, 0.1));
+  try {
+    load_recording(path, s);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too coarse for the scenario's mode 2 of link 1 at 6.3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lower links[0].modes.count to 1"), std::string::npos) << e.what();
+  }
+}
+
+// A recorded current command beyond the drive's limit (2 A against 1 A): a note; the model's drive clips it.
+TEST(Recording, ACommandOverTheDrivesLimitIsNoted) {
+  Scenario s = encoder_only();
+  s.arm = test::feliu_arm();
+  s.arm.joints[0].motor.torque_constant = 0.25;
+  s.arm.joints[0].motor.current_limit = 1.0;
+  const Recording r = load_recording(write("limit", channel_rows(200, [](int k) { return 0.01 * k; }, 2.0)), s);
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_NE(r.notes[0].find("tau: 200 samples of the recorded command exceed joints[0].motor.current_limit 1 A (peak 2)"),
+            std::string::npos) << r.notes[0];
 }

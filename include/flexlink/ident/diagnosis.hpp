@@ -112,6 +112,7 @@ struct Diagnosis {
   //! NRMSE that white sensor noise alone would leave (from second differences of the measurements); pairs
   //! of effects are tried only when the best single one leaves more than twice this.
   double noise_floor_nrmse = 0.0;
+  std::vector<std::string> notes;  //!< the recording's (Recording::notes): what was set aside before the fit
   Scenario fitted_scenario;                    //!< nominal + the selected effects, replaying the recording
   double run_time = 0.0;                       //!< [s] wall clock
 };
