@@ -801,7 +801,17 @@ struct TruthSim {
   int i_lag = -1, i_wd = 0, i_win = 0;
   double Jm = 0.0, k = 0.0, gap = 0.0, eps = 0.0, Ta = 0.0;
   JointFriction fr[kMaxJoints];
+  MotorSpec dc[kMaxJoints];  // a DC motor per joint (active(): the command is a current or a voltage)
   JointValues applied{};  // torque entering the lag (or the joint) from now on: after delay and dead zone
+  // The torque a DC motor puts on joint j: η N K_t i, i the current command or (v − K_e N θ̇)/R, through the
+  // amplifier's voltage and current limits (model/motor.hpp; no loop lag, no inductance here).
+  double motor_torque(int j, double command, double rate) const {
+    const MotorSpec& m = dc[j];
+    if (m.command == MotorCommand::Voltage && m.voltage_limit > 0.0) command = std::max(-m.voltage_limit, std::min(m.voltage_limit, command));
+    double i = m.command == MotorCommand::Current ? command : (command - m.back_emf * m.gear_ratio * rate) / m.resistance;
+    if (m.current_limit > 0.0) i = std::max(-m.current_limit, std::min(m.current_limit, i));
+    return m.joint_torque_per_ampere() * i;
+  }
   Eigen::VectorXd qdd;
   long rhs_count = 0;
   std::exception_ptr failure;
@@ -843,6 +853,7 @@ struct TruthSim {
       } else {
         rate[j] = qd(ti[j]);
         tf[j] = fr[j](rate[j]);
+        if (dc[j].active()) tau_act[j] = motor_torque(j, tau_act[j], rate[j]);  // the command (A or V) → torque
         tau_joint[j] = tau_act[j] + tf[j];
       }
     }
@@ -999,10 +1010,19 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   const bool one = nj == 1;
 
   // ---- the joints: friction, compliance, actuator (the effects on joint 1) -------------------------------
-  for (std::size_t j = 0; j < s.arm.joints.size(); ++j)
-    if (s.arm.joints[j].motor.active())
-      throw InputError("joints[" + std::to_string(j) + "].motor: the truth plant does not model DC motors yet; drive it by torque");
   TruthSim sim;
+  const bool drive_effects = fx.joint_compliance.stiffness > 0.0 || fx.backlash.gap > 0.0 || fx.actuator_lag.time_constant > 0.0 ||
+                             fx.time_delay.delay > 0.0 || fx.dead_zone.width > 0.0;
+  for (std::size_t j = 0; j < s.arm.joints.size() && static_cast<int>(j) < nj; ++j) {
+    const MotorSpec& m = s.arm.joints[j].motor;
+    if (!m.active()) continue;
+    const std::string who = "joints[" + std::to_string(j) + "].motor: ";
+    if (m.current_lag > 0.0 || m.inductance > 0.0)
+      throw InputError(who + "the truth plant models a current drive without loop lag and a voltage drive without inductance");
+    if (s.arm.joints[j].actuator.active() || (j == 0 && drive_effects))
+      throw InputError(who + "the truth plant does not combine a DC motor with an actuator or a drive effect on that joint");
+    sim.dc[j] = m;
+  }
   sim.plant = &plant;
   sim.nq = nq;
   sim.nj = nj;
@@ -1428,6 +1448,7 @@ TruthRecording record_truth(const Scenario& scenario_in, const TruthEffects& fx,
     if (idx < 1 || idx > static_cast<int>(links))
       throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(idx) + " out of range (two links)");
   }
+  s.arm = with_rotor_inertia(s.arm);  // a DC motor's rotor N² J_r turns with the hub, as in the modal models
   if (links == 1) {
     const TruthPlant plant(s.arm, fx, opt);
     return record_model(s, OneLinkModel(plant), fx, opt, T, ro);
