@@ -2,6 +2,7 @@
 // Shared skeleton of the command-line apps: --help/--version, and the exit-code contract
 // 0 success, 1 failure while running (solver), 2 bad input (scenario, recording, option).
 
+#include <algorithm>
 #include <cstring>
 #include <exception>
 #include <functional>
@@ -45,6 +46,18 @@ inline int run(int argc, char** argv, const char* name, const char* usage,
 inline std::string option_value(const std::vector<std::string>& args, std::size_t& i) {
   if (i + 1 >= args.size()) throw flexlink::InputError("option " + args[i] + " needs a value");
   return args[++i];
+}
+
+//! An option's comma-separated value ("i1_cmd,i2_cmd"); an empty item is an InputError naming the option.
+inline std::vector<std::string> comma_list(const std::string& value, const std::string& option) {
+  std::vector<std::string> out;
+  for (std::size_t a = 0; a <= value.size();) {
+    const std::size_t b = std::min(value.find(',', a), value.size());
+    if (b == a) throw flexlink::InputError("option " + option + ": empty item in '" + value + "'");
+    out.push_back(value.substr(a, b - a));
+    a = b + 1;
+  }
+  return out;
 }
 
 //! The common command line of flexsim and flextraj: one scenario, `-o FILE`, `--quiet`.

@@ -57,13 +57,7 @@ int main(int argc, char** argv) {
     if (scenario.empty() || recording.empty() || out.empty())
       throw InputError("--scenario, --recording and --out are all required (see --help)");
     const Scenario nominal = load_scenario(scenario);
-    std::vector<std::string> columns;
-    for (std::size_t a = 0; !input_column.empty() && a <= input_column.size();) {
-      const std::size_t b = std::min(input_column.find(',', a), input_column.size());
-      if (b == a) throw InputError("option --input-column: empty column name in '" + input_column + "'");
-      columns.push_back(input_column.substr(a, b - a));
-      a = b + 1;
-    }
+    const std::vector<std::string> columns = input_column.empty() ? std::vector<std::string>{} : app::comma_list(input_column, "--input-column");
     const Recording rec = load_recording(recording, nominal, columns);
     if (!quiet) {
       opt.progress = [](const std::string& line) { std::cerr << "flexdiag: " << line << "\n"; };

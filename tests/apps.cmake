@@ -212,7 +212,7 @@ flexlink_app_test(app.flexid.open_recording -DCMD=$<TARGET_FILE:flexid>
 # closed loop's joints, is refused.
 flexlink_app_test(app.flexdiag.input_column_empty_name -DCMD=$<TARGET_FILE:flexdiag>
   "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_closed.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/closed_clean.csv|--out|${APP_OUT}/diag_cols|--input-column|tau1,"
-  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --input-column: empty column name in 'tau1,'" -DMUST_NOT_EXIST=${APP_OUT}/diag_cols)
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=option --input-column: empty item in 'tau1,'" -DMUST_NOT_EXIST=${APP_OUT}/diag_cols)
 flexlink_app_test(app.flexdiag.input_column_count -DCMD=$<TARGET_FILE:flexdiag>
   "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_closed.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/closed_clean.csv|--out|${APP_OUT}/diag_cols|--input-column|tau1,t"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=2 command columns for a controller of 1 joints" -DMUST_NOT_EXIST=${APP_OUT}/diag_cols)

@@ -58,5 +58,7 @@
 #include "flexlink/io/tables.hpp"
 
 #include "flexlink/ident/diagnosis.hpp"
+#include "flexlink/ident/identify.hpp"
+#include "flexlink/ident/identify_report.hpp"
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/ident/report.hpp"

@@ -301,11 +301,11 @@ Identification identify(const std::vector<double>& u, const std::vector<std::vec
     d = subset(all, ok);
   }
   const std::size_t M = d.s.size();
-  const int per_mode = 2;
-  if (M < static_cast<std::size_t>(8 + 3 * (per_mode * opt.max_modes + opt.real_poles)))
+  // at least three bins per pole (two per mode) beyond a margin of 8
+  if (M < static_cast<std::size_t>(8 + 3 * (2 * opt.max_modes + opt.real_poles)))
     throw InputError("identify: " + std::to_string(M) + " frequency bins in the band, too few for " + std::to_string(opt.max_modes) +
                      " modes (longer recording, a longer --segment or fewer --max-modes)");
-  std::vector<char> train(M), held(M), every(M, 1);
+  std::vector<char> train(M), held(M);
   for (std::size_t k = 0; k < M; ++k) held[k] = k % 3 == 1, train[k] = !held[k];
   const FitData tr = subset(d, train);
   const double lo = 2.0 * M_PI * std::max(f_lo, fr.f.at(1)), hi = 2.0 * M_PI * f_hi;

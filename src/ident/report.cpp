@@ -13,6 +13,7 @@
 #include "flexlink/io/csv.hpp"
 #include "flexlink/version.hpp"
 #include "ident/detail/hann_spectrum.hpp"
+#include "ident/detail/json.hpp"
 
 namespace fs = std::filesystem;
 
@@ -33,27 +34,7 @@ std::string fixed(double x, int decimals) {
   return o.str();
 }
 
-std::string escape_json(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          o += buf;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o;
-}
-std::string q(const std::string& s) { return "\"" + escape_json(s) + "\""; }
+std::string q(const std::string& s) { return detail::json_quoted(s); }
 
 std::string escape_html(const std::string& s) {
   std::string o;
