@@ -61,7 +61,8 @@ std::string Effect::describe() const {
       return "calibration gain of sensor '" + sensor + "', negative when it reads with the opposite sign (sensors[].gain)";
     case EffectKind::SensorBias: return "offset of sensor '" + sensor + "' (sensors[].bias)";
     case EffectKind::Backlash: return "gearbox backlash (dead band) in a stiff gear spring (joints[0].actuator.backlash)";
-    case EffectKind::DeadZone: return "actuator dead zone, on a motor joint the amplifier's dead band on the command (joints[0].actuator.dead_zone)";
+    case EffectKind::DeadZone:
+      return "actuator dead zone (joints[0].actuator.dead_zone); on a motor joint the amplifier's dead band on the command";
     case EffectKind::Stiction: return "Coulomb friction with a Stribeck breakaway excess (joints[0].friction.coulomb, stiction)";
   }
   return "";
@@ -196,6 +197,9 @@ std::vector<Effect> candidate_effects(const Scenario& nominal) {
   add(EffectKind::Backlash, {{"gap", "rad", 1e-5, 0.05, 1e-3, true, 1e-5}});
   // on a DC-motor joint the dead band of the amplifier, in the command's unit
   const MotorSpec& motor = arm.joints.at(0).motor;
+  // (symmetric: a width on each side was tried on the SRV02 run and ended at (0.208, 0) V, held-out NRMSE 0.852 against
+  // the symmetric band's 0.707 — its only negative step lies in a held-out block, so the training data barely see
+  // the band below zero; scenarios can state an asymmetric band, dead_zone: [above, below])
   add(EffectKind::DeadZone, {{"width", !motor.active() ? "N m" : motor.command == MotorCommand::Voltage ? "V" : "A", 0.0, torque_scale, 0.01}});
   add(EffectKind::Stiction, {{"coulomb", "N m", 0.0, torque_scale, 0.01}, {"breakaway", "N m", 0.0, torque_scale, 0.01}});
   return out;

@@ -32,7 +32,7 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
     return nullptr;
   const JointSpec& j = arm.joints[0];
   if (j.friction.coulomb > 0.0 || j.friction.stiction > 0.0) return nullptr;
-  if (j.actuator.dead_zone > 0.0 || j.actuator.backlash > 0.0) return nullptr;
+  if (j.actuator.dead_zone > 0.0 || j.actuator.dead_zone_negative > 0.0 || j.actuator.backlash > 0.0) return nullptr;
   if (j.actuator.joint_stiffness > 0.0 && !(j.actuator.motor_inertia > 0.0)) return nullptr;
   if (j.motor.active()) return nullptr;  // the DC motor drive is not discretised: the CVODE replay takes it
 

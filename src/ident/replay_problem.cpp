@@ -136,6 +136,7 @@ void ReplayProblem::set_nominal_starts(const Scenario& nominal) {
   for (JointSpec& j : linear.arm.joints) {
     j.friction.coulomb = j.friction.stiction = 0.0;
     j.actuator.dead_zone = j.actuator.backlash = 0.0;
+    j.actuator.dead_zone_negative = -1.0;
   }
   const auto lin = LinearReplay::make(replay_scenario(linear, *rec, ReplayMode::OpenLoop), *rec);
   if (!lin) return;

@@ -400,7 +400,15 @@ std::string fitted_yaml(const Diagnosis& d, const Scenario& nominal, const Recor
     const ActuatorSpec& a = js.actuator;
     if (a.delay > 0) act["delay"] = a.delay;
     if (a.lag > 0) act["lag"] = a.lag;
-    if (a.dead_zone > 0) act["dead_zone"] = a.dead_zone;
+    if (a.dead_zone_negative >= 0) {
+      YAML::Node w(YAML::NodeType::Sequence);
+      w.push_back(a.dead_zone);
+      w.push_back(a.dead_zone_negative);
+      w.SetStyle(YAML::EmitterStyle::Flow);
+      act["dead_zone"] = w;
+    } else if (a.dead_zone > 0) {
+      act["dead_zone"] = a.dead_zone;
+    }
     if (a.joint_stiffness > 0) act["joint_stiffness"] = a.joint_stiffness, act["motor_inertia"] = a.motor_inertia;
     if (a.backlash > 0) act["backlash"] = a.backlash;
     if (act.size() > 0) joint["actuator"] = act;

@@ -703,7 +703,14 @@ std::vector<JointSpec> Parser::joints(const Value& v, std::size_t count) const {
       ActuatorSpec& x = spec.actuator;
       if (const Value* v = act.find("delay")) x.delay = nonnegative(*v);
       if (const Value* v = act.find("lag")) x.lag = nonnegative(*v);
-      if (const Value* v = act.find("dead_zone")) x.dead_zone = nonnegative(*v);
+      if (const Value* v = act.find("dead_zone")) {  // w, or [above, below] for an asymmetric band
+        if (v->node.IsSequence()) {
+          const std::vector<double> w = reals(*v, 2, "the widths above and below zero", true);
+          x.dead_zone = w[0], x.dead_zone_negative = w[1];
+        } else {
+          x.dead_zone = nonnegative(*v);
+        }
+      }
       if (const Value* v = act.find("joint_stiffness")) x.joint_stiffness = nonnegative(*v);
       if (const Value* v = act.find("motor_inertia")) x.motor_inertia = nonnegative(*v);
       if (const Value* v = act.find("backlash")) x.backlash = nonnegative(*v);

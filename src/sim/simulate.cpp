@@ -66,14 +66,14 @@ struct Integration {
   // command itself, through the dead zone).
   double drive(int j, const double* x) const {
     const double a = lag_index[j] >= 0 ? x[lag_index[j]] : u(j);
-    const double w = act[j].dead_zone;
-    return a > w ? a - w : (a < -w ? a + w : 0.0);
+    const double w = act[j].dead_zone, wb = act[j].dead_zone_below();
+    return a > w ? a - w : (a < -wb ? a + wb : 0.0);
   }
   // Joint j's motor command (A or V) through the amplifier's dead band (actuator.dead_zone, in the command's unit).
   double motor_command(int j) const {
-    const double a = u(j), w = act[j].dead_zone;
-    if (!(w > 0.0)) return a;
-    return a > w ? a - w : (a < -w ? a + w : 0.0);
+    const double a = u(j), w = act[j].dead_zone, wb = act[j].dead_zone_below();
+    if (!(w > 0.0) && !(wb > 0.0)) return a;
+    return a > w ? a - w : (a < -wb ? a + wb : 0.0);
   }
   // The armature current of joint j's motor: a current drive's command (or its lagged state), a voltage drive's
   // (v − K_e N θ̇)/R (or its inductance state), through the amplifier's current limit.

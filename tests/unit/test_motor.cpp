@@ -136,6 +136,20 @@ TEST(Motor, AVoltageDeadBandPassesOnlyWhatExceedsIt) {
   EXPECT_NEAR(run.qd()(run.qd().rows() - 1, 0), 0.7 / (m.back_emf * m.gear_ratio), 1e-6 * 0.7 / (m.back_emf * m.gear_ratio));
   const SimulationResult still = simulate(OneLinkPlant(arm), step(0.25, 1.0));
   EXPECT_EQ(still.qd().col(0).cwiseAbs().maxCoeff(), 0.0);
+  // asymmetric (dead_zone: [0.3, 0.1]): a −1 V step runs the hub to −(1 − 0.1)/(K_e N); −0.05 V, inside, never moves it
+  arm.joints[0].actuator.dead_zone_negative = 0.1;
+  const SimulationResult down = simulate(OneLinkPlant(arm), step(-1.0, duration));
+  EXPECT_NEAR(down.qd()(down.qd().rows() - 1, 0), -0.9 / (m.back_emf * m.gear_ratio), 1e-6 * 0.9 / (m.back_emf * m.gear_ratio));
+  EXPECT_EQ(simulate(OneLinkPlant(arm), step(-0.05, 1.0)).qd().col(0).cwiseAbs().maxCoeff(), 0.0);
+  const SimulationResult up = simulate(OneLinkPlant(arm), step(1.0, duration));
+  EXPECT_NEAR(up.qd()(up.qd().rows() - 1, 0), 0.7 / (m.back_emf * m.gear_ratio), 1e-6 * 0.7 / (m.back_emf * m.gear_ratio));
+  // the scenario's form, and a wrong one
+  const std::string link = "links:\n  - {length: 0.7, linear_density: 2.975, flexural_rigidity: 2.4507, modes: {basis: unconstrained, count: 2}}\n";
+  const Scenario s = parse_scenario(link + "joints:\n  - actuator: {dead_zone: [0.4, 0.35]}\n");
+  EXPECT_DOUBLE_EQ(s.arm.joints[0].actuator.dead_zone, 0.4);
+  EXPECT_DOUBLE_EQ(s.arm.joints[0].actuator.dead_zone_below(), 0.35);
+  const std::string err = test::input_error_of([&] { parse_scenario(link + "joints:\n  - actuator: {dead_zone: [0.4]}\n", "t.yaml"); });
+  EXPECT_NE(err.find("expected 2 values (the widths above and below zero)"), std::string::npos) << err;
 }
 
 // The diagnosis' actuator_lag on a motor joint is the drive's own lag (an actuator lag is refused there): a current
@@ -157,8 +171,11 @@ TEST(Motor, TheDiagnosisDriveEffectsOnAMotorJoint) {
       e.apply(c, {0.01});
       EXPECT_DOUBLE_EQ(c.arm.joints[0].motor.current_lag, 0.01);
     }
-    if (e.kind == EffectKind::DeadZone) {
+    if (e.kind == EffectKind::DeadZone) {  // in volts
+      ASSERT_EQ(e.params.size(), 1u);
       EXPECT_EQ(e.params[0].unit, "V");
+      e.apply(v, {0.2});
+      EXPECT_DOUBLE_EQ(v.arm.joints[0].actuator.dead_zone, 0.2);
     }
   }
 }

@@ -96,10 +96,12 @@ struct ActuatorSpec {
   double delay = 0.0;            //!< d [s]: u_1(t) = u_c(t − d) (open-loop inputs only)
   double lag = 0.0;              //!< T_a [s]: T_a τ̇_a = u_1 − τ_a; 0 = no lag
   double dead_zone = 0.0;        //!< w [N m]: u_2 = sign(τ_a) max(|τ_a| − w, 0); with a motor, the amplifier's dead band on its command [A or V]
+  double dead_zone_negative = -1.0;  //!< ≥ 0: the band's width below zero (an asymmetric band: dead_zone is then the width above); < 0: symmetric
+  double dead_zone_below() const { return dead_zone_negative >= 0.0 ? dead_zone_negative : dead_zone; }
   double joint_stiffness = 0.0;  //!< k [N m/rad]: 0 = rigid joint; else J_m θ̈_m = u_2 − k b(θ_m − θ) + τ_f(θ̇_m)
   double motor_inertia = 0.0;    //!< J_m [kg m^2], required with joint_stiffness
   double backlash = 0.0;         //!< total gap [rad] of the dead band b(·) of the gearbox spring
-  bool active() const { return delay > 0.0 || lag > 0.0 || dead_zone > 0.0 || joint_stiffness > 0.0; }
+  bool active() const { return delay > 0.0 || lag > 0.0 || dead_zone > 0.0 || dead_zone_negative > 0.0 || joint_stiffness > 0.0; }
 };
 
 struct JointSpec {
