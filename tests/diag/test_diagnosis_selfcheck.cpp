@@ -77,8 +77,8 @@ Case make_case(const std::string& name, void (*effect)(Scenario&)) {
 }
 }  // namespace
 
-// Coulomb friction 0.004 N m hidden: named first, its torque within 10 %, held-out NRMSE down by ≥ 30 %;
-// fitted.yaml replayed by simulate() gives the fitted curves back (1e-6 of each channel's range).
+// Coulomb friction 0.004 N m hidden: named first, its torque within 10 % and inside its 95 % interval, held-out
+// NRMSE down by ≥ 30 %; fitted.yaml replayed by simulate() gives the fitted curves back (1e-6 of each channel's range).
 TEST(DiagnosisSelfCheck, FindsCoulombFrictionAndFittedYamlReproducesIt) {
   const Case c = make_case("coulomb", [](Scenario& s) {
     s.arm.joints[0].friction.coulomb = 0.004;
@@ -90,6 +90,13 @@ TEST(DiagnosisSelfCheck, FindsCoulombFrictionAndFittedYamlReproducesIt) {
   ASSERT_EQ(d.verdict, "missing: coulomb_friction");
   EXPECT_NEAR(d.selected[0].values[0][0], 0.004, 0.1 * 0.004);
   EXPECT_LT(d.selected[0].heldout_after, 0.7 * d.selected[0].heldout_before);
+  // its 95 % interval (batch means over 20 time batches, Student's t) contains the concealed 0.004 N m and is not
+  // degenerate; verdict_line prints it
+  const auto [lo, hi] = d.selected[0].interval[0][0];
+  EXPECT_LT(lo, 0.004);
+  EXPECT_GT(hi, 0.004);
+  EXPECT_GT(hi - lo, 1e-3 * 0.004);  // not the white-noise σ of a cost that rounding made a staircase
+  EXPECT_NE(verdict_line(d).find(", 95 % "), std::string::npos) << verdict_line(d);
   write_diagnosis((c.dir / "out").string(), d, c.nominal, c.rec);
   const Scenario fitted = load_scenario((c.dir / "out" / "fitted.yaml").string());
   const SimulationResult r = simulate(fitted);
@@ -129,24 +136,6 @@ TEST(DiagnosisSelfCheck, CleanRecordingNothingMissing) {
       EXPECT_EQ(std::stod(m[4]), 0.0) << lines[i];
     }
   }
-}
-
-// The Coulomb case's 95 % interval (batch means over 20 time batches, Student's t) contains the concealed
-// 0.004 N m and is not degenerate; verdict_line prints it.
-TEST(DiagnosisSelfCheck, TheIntervalCoversTheConcealedValue) {
-  const Case c = make_case("coulomb_interval", [](Scenario& s) {
-    s.arm.joints[0].friction.coulomb = 0.004;
-    s.arm.joints[0].friction.coulomb_velocity = 0.01;
-  });
-  DiagnosisOptions opt;
-  opt.replay = ReplayMode::OpenLoop;
-  const Diagnosis d = diagnose(c.nominal, c.rec, opt);
-  ASSERT_EQ(d.verdict, "missing: coulomb_friction");
-  const auto [lo, hi] = d.selected[0].interval[0][0];
-  EXPECT_LT(lo, 0.004);
-  EXPECT_GT(hi, 0.004);
-  EXPECT_GT(hi - lo, 1e-3 * 0.004);  // not the white-noise σ of a cost that rounding made a staircase
-  EXPECT_NE(verdict_line(d).find(", 95 % "), std::string::npos) << verdict_line(d);
 }
 
 // A strain gauge wired the other way round (the recording's channel is −1 × the model's): named sensor_gain

@@ -41,6 +41,24 @@ SimulationSetup step(double amplitude, double duration = 1.0) {
 }
 
 // max over the rows and coordinates of |a − b| relative to each column's range
+// A hub of inertia `hub` carrying a nearly massless link (a 1e-7 kg point mass on a massless beam, its mode at
+// 3e4 rad/s), driven by the voltage test motor: a free hub for the closed forms.
+ArmSpec free_hub_arm(double hub) {
+  ArmSpec arm;
+  LinkSpec l;
+  l.length = 0.3;
+  l.linear_density = 0.0;
+  l.flexural_rigidity = 1.0;
+  l.hub.inertia = hub;
+  l.modes.basis = BasisKind::Lumped;
+  l.modes.count = 1;
+  l.point_masses = {{0.3, 1e-7}};
+  arm.links.push_back(l);
+  arm.joints.resize(1);
+  arm.joints[0].motor = test_motor(MotorCommand::Voltage);
+  return arm;
+}
+
 double relative_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   double worst = 0.0;
   for (Eigen::Index c = 0; c < a.cols(); ++c) {
@@ -88,18 +106,7 @@ TEST(Motor, CurrentDriveWithLagEqualsTheTorqueLag) {
 // a massless beam: its mode is at 3e4 rad/s, the coupling (b/J)²/ω² ≈ 1e-9) spun at 1 rad/s with 0 V decays as e^{−b t/J},
 // J = J_hub + N² J_r + m ℓ². The decay rate from the hub rate at 0.1 s and 0.6 s equals b/J to 1e-9.
 TEST(Motor, BackEmfDampsAFreeHubAtItsClosedFormRate) {
-  ArmSpec arm;
-  LinkSpec l;
-  l.length = 0.3;
-  l.linear_density = 0.0;
-  l.flexural_rigidity = 1.0;
-  l.hub.inertia = 0.1;
-  l.modes.basis = BasisKind::Lumped;
-  l.modes.count = 1;
-  l.point_masses = {{0.3, 1e-7}};
-  arm.links.push_back(l);
-  arm.joints.resize(1);
-  arm.joints[0].motor = test_motor(MotorCommand::Voltage);
+  ArmSpec arm = free_hub_arm(0.1);
   const MotorSpec& m = arm.joints[0].motor;
   const double J = 0.1 + m.gear_ratio * m.gear_ratio * m.rotor_inertia + 1e-7 * 0.3 * 0.3;
   SimulationSetup s = step(0.0, 0.6);
@@ -116,18 +123,7 @@ TEST(Motor, BackEmfDampsAFreeHubAtItsClosedFormRate) {
 // to the speed where the back-EMF balances what passes the band, θ̇ = (1 − w)/(K_e N) (closed form, to 1e-6 after
 // 60 time constants), and a 0.25 V step, inside the band, never moves it (exactly 0).
 TEST(Motor, AVoltageDeadBandPassesOnlyWhatExceedsIt) {
-  ArmSpec arm;
-  LinkSpec l;
-  l.length = 0.3;
-  l.linear_density = 0.0;
-  l.flexural_rigidity = 1.0;
-  l.hub.inertia = 0.01;
-  l.modes.basis = BasisKind::Lumped;
-  l.modes.count = 1;
-  l.point_masses = {{0.3, 1e-7}};
-  arm.links.push_back(l);
-  arm.joints.resize(1);
-  arm.joints[0].motor = test_motor(MotorCommand::Voltage);
+  ArmSpec arm = free_hub_arm(0.01);
   arm.joints[0].actuator.dead_zone = 0.3;
   const MotorSpec& m = arm.joints[0].motor;
   const double J = 0.01 + m.gear_ratio * m.gear_ratio * m.rotor_inertia + 1e-7 * 0.3 * 0.3;
