@@ -4,6 +4,7 @@ project(flexlink VERSION 0.1.0 LANGUAGES CXX)
 # ---- options (project-prefixed so flexlink can be a subproject) ----------------------------------
 option(FLEXLINK_BUILD_APPS "Build the command-line apps (flexsim, flexmodes)" ON)
 option(FLEXLINK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FLEXLINK_BUILD_PYTHON "Build the Python module flexlink (nanobind; python/)" OFF)
 option(FLEXLINK_BUILD_BENCHMARKS "Build the Google Benchmark programs under tests/bench" OFF)
 option(FLEXLINK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # A few large translation units instead of one per source: Eigen's templates are instantiated and optimised
@@ -122,4 +123,9 @@ if(FLEXLINK_BUILD_TESTS)
 endif()
 if(FLEXLINK_BUILD_BENCHMARKS)
   add_subdirectory(tests/bench)
+endif()
+
+# ---- Python bindings ------------------------------------------------------------------------------
+if(FLEXLINK_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

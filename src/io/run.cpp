@@ -23,16 +23,26 @@ std::unique_ptr<Plant> scenario_plant(const Scenario& scenario) {
 
 SimulationResult simulate(const Scenario& scenario) { return simulate(*scenario_plant(scenario), scenario); }
 
-SimulationResult simulate(const Plant& plant, const Scenario& scenario) {
-  // A trajectory section becomes the feedforward input (and the controller's reference).
+namespace {
+// Runs the scenario under `given`, or under its own controller section when `own` (a trajectory section becomes
+// the feedforward input, and the reference of that controller).
+SimulationResult run(const Plant& plant, const Scenario& scenario, Controller* given, bool own) {
   Scenario planned;
   if (scenario.trajectory.kind != TrajectoryKind::None && scenario.input.kind == InputKind::None) {
     planned = scenario;
     apply_plan(plan_torque(scenario), planned);
   }
   const Scenario& s = planned.trajectory.kind != TrajectoryKind::None ? planned : scenario;
-  const std::unique_ptr<Controller> controller = make_controller(s.controller, s.sensors, &plant);
-  return simulate(plant, simulation_setup(s), controller.get());
+  std::unique_ptr<Controller> made;
+  if (own) made = make_controller(s.controller, s.sensors, &plant);
+  return simulate(plant, simulation_setup(s), own ? made.get() : given);
+}
+}  // namespace
+
+SimulationResult simulate(const Plant& plant, const Scenario& scenario) { return run(plant, scenario, nullptr, true); }
+
+SimulationResult simulate(const Plant& plant, const Scenario& scenario, Controller* controller) {
+  return run(plant, scenario, controller, false);
 }
 
 SimulationSetup simulation_setup(const Scenario& s) {

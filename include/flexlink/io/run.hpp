@@ -24,6 +24,10 @@ SimulationSetup simulation_setup(const Scenario& scenario);
 //! the plant carries its own).
 SimulationResult simulate(const Plant& plant, const Scenario& scenario);
 
+//! The same with `controller` in place of the scenario's controller section (nullptr: open loop). The trajectory
+//! is still planned into the feedforward; `controller` is reset() by the simulator and gets no reference from it.
+SimulationResult simulate(const Plant& plant, const Scenario& scenario, Controller* controller);
+
 //! The plant a run of the scenario needs: make_plant(arm), or the multilink model when the scenario has contact
 //! (the tip kinematics of constraints are the multilink model's, also for one link).
 std::unique_ptr<Plant> scenario_plant(const Scenario& scenario);
