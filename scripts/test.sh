@@ -15,5 +15,8 @@ if [ ! -f "$SAN_DIR/build.ninja" ]; then
         -DFLEXLINK_UNITY_BUILD=ON "${CMAKE_LAUNCHER[@]}" >/dev/null
 fi
 cmake --build "$SAN_DIR" -j "$JOBS" --target unit_tests
+# Three long multilink closed-loop runs took 159, 141 and 52 s under the sanitizers (12, 6 and 8 s in the main pass,
+# which runs them): what they reach in memory, the shorter Regulation, Inversion and Multilink tests reach too.
+SAN_SKIP='^(Regulation\.Theorem61ConvergesFromTwentyRandomStates|Regulation\.PdWithGravityCompensationReachesStaticDeflection|Inversion\.TheJointBasedFeedforwardTracksAsTheFullStateLaw)'
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir "$SAN_DIR" --output-on-failure -j "$JOBS" -L unit -LE slow
+  ctest --test-dir "$SAN_DIR" --output-on-failure -j "$JOBS" -L unit -LE slow -E "$SAN_SKIP"
