@@ -42,7 +42,7 @@ if __name__ == "__main__":
     ts = np.array([r["settling_time"] for r in ok])
     rs = np.array([r["residual_strain"] for r in ok])
     never = np.isnan(ts)
-    print(f"{len(ok)} of {len(rows)} cases ran; {never.sum()} never settle within 2 % of 0.5 rad (friction holds them off)")
+    print(f"{len(ok)} of {len(rows)} cases ran; {never.sum()} do not settle within 2 % of 0.5 rad in the 6 s")
     if (~never).any():
         print(f"settling time: median {np.median(ts[~never]):.3f} s, 5-95 % {np.percentile(ts[~never], 5):.3f}-"
               f"{np.percentile(ts[~never], 95):.3f} s")
@@ -50,6 +50,7 @@ if __name__ == "__main__":
     fig, ax = plt.subplots(1, 2, figsize=(8, 3))
     ax[0].hist(ts[~never], bins=20)
     ax[0].set_xlabel("settling time (2 %) [s]")
+    ax[0].set_ylabel("cases")
     ax[1].hist(rs, bins=20)
     ax[1].set_xlabel("residual strain p-p after 3 s")
     fig.tight_layout()

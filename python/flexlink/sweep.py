@@ -120,13 +120,23 @@ def _client(client):
         yield c
 
 
-def _gather(futures, names: Sequence[str]) -> list[dict]:
-    rows = []
+def _run(client, task, args: list[tuple], names: Sequence[str]) -> list[dict]:
+    """Submits task(*args[i]) for every i and returns the rows in input order. A task that did not return (its
+    worker died, …) is run again alone: a dying worker takes the tasks it was holding with it, and Dask then
+    blames them too (KilledWorker); alone, only the task that kills its worker fails, and its row says why."""
+    futures = [client.submit(task, *a, pure=False) for a in args]
+    rows: list = [None] * len(args)
+    suspects = []
     for i, f in enumerate(futures):
         try:
-            rows.append(f.result())
-        except Exception as e:  # the task never returned (a worker died, ...): its row says so
-            rows.append({"index": i, "name": names[i], "error": f"{type(e).__name__}: {e}"})
+            rows[i] = f.result()
+        except Exception:
+            suspects.append(i)
+    for i in suspects:
+        try:
+            rows[i] = client.submit(task, *args[i], pure=False).result()
+        except Exception as e:
+            rows[i] = {"index": i, "name": names[i], "error": f"{type(e).__name__}: {e}"}
     return rows
 
 
@@ -140,8 +150,7 @@ def simulate_many(scenarios: Iterable, measure: Callable = default_measure, clie
     if serial:
         return [_simulate_task(i, s, measure, base_dir) for i, s in enumerate(items)]
     with _client(client) as c:
-        futures = [c.submit(_simulate_task, i, s, measure, base_dir, pure=False) for i, s in enumerate(items)]
-        return _gather(futures, names)
+        return _run(c, _simulate_task, [(i, s, measure, base_dir) for i, s in enumerate(items)], names)
 
 
 def diagnose_many(cases: Iterable[tuple], client=None, serial: bool = False, **options) -> list[dict]:
@@ -155,8 +164,7 @@ def diagnose_many(cases: Iterable[tuple], client=None, serial: bool = False, **o
     if serial:
         return [_diagnose_task(i, c, options) for i, c in enumerate(items)]
     with _client(client) as c:
-        futures = [c.submit(_diagnose_task, i, case, options, pure=False) for i, case in enumerate(items)]
-        return _gather(futures, names)
+        return _run(c, _diagnose_task, [(i, case, options) for i, case in enumerate(items)], names)
 
 
 def table(rows: Sequence[Mapping], columns: Sequence[str] | None = None) -> str:

@@ -4,6 +4,7 @@
 #include <nanobind/stl/unique_ptr.h>
 #include <nanobind/stl/vector.h>
 
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -156,6 +157,7 @@ struct Result {
   SimulationResult result;
   Eigen::MatrixXd q, qd, u, sensors, contact_forces;
   std::string summary;
+  double run_time = 0.0;  // [s] wall clock of the C++ simulation alone (the Python layer's overhead is the rest)
 };
 
 nb::dict stats_dict(const SimulationStats& s) {
@@ -225,6 +227,7 @@ void bind_simulation(nb::module_& m) {
       .def_prop_ro("controller", [](const Result& r) { return r.result.controller; }, "the controller's describe()")
       .def_prop_ro("stats", [](const Result& r) { return stats_dict(r.result.stats); }, "the integrator's statistics")
       .def_ro("summary", &Result::summary, "flexsim's summary paragraph")
+      .def_ro("run_time", &Result::run_time, "[s] wall clock of the C++ plant build and simulation (a Python controller's calls included)")
       .def("write_csv", [](const Result& r, const std::string& path) { write_csv(r.result.table, path); }, "path"_a,
            "writes the table as flexsim does (atomically, shortest round-trip numbers)");
 
@@ -234,8 +237,10 @@ void bind_simulation(nb::module_& m) {
     auto out = std::make_unique<Result>();
     {
       nb::gil_scoped_release unlocked;
+      const auto start = std::chrono::steady_clock::now();
       const std::unique_ptr<Plant> plant = scenario_plant(s);
       out->result = c ? simulate(*plant, s, c.get()) : simulate(*plant, s);
+      out->run_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       out->summary = simulation_summary(*plant, s, out->result, "");
       out->q = out->result.q();
       out->qd = out->result.qd();

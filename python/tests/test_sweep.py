@@ -1,5 +1,6 @@
 """Sweeps on Dask: a LocalCluster of 2 workers gives the serial loop's rows bit for bit, a failing case is
 reported in its row, and the Monte Carlo example runs (small)."""
+import os
 import subprocess
 import sys
 
@@ -58,6 +59,20 @@ def test_a_failing_case_is_reported_and_the_others_returned(client):
     assert rows[1]["error"].startswith("InputError: scenario dict: links[0].lenght: unknown key")
     assert "no_such_scenario.yaml" in rows[3]["error"]
     assert rows[2]["final_theta"][0] == flexlink.simulate(cases[2]).q[-1, 0]
+
+
+def dies_on_case_1(r):
+    if "'default_1'" in r.summary:
+        os._exit(3)  # the worker process dies, as on a crash in native code
+    return {"final": float(r.q[-1, 0])}
+
+
+def test_a_case_that_kills_its_worker_is_reported_and_the_others_returned(client):
+    cases = sweep.monte_carlo(flexlink.scenario_dict(DEFAULT), perturb, n=4, seed=1)
+    rows = sweep.simulate_many(cases, measure=dies_on_case_1, client=client)
+    assert [r["error"] is None for r in rows] == [True, False, True, True]
+    assert rows[1]["error"].startswith("KilledWorker")
+    assert [rows[i]["final"] for i in (0, 2, 3)] == [flexlink.simulate(cases[i]).q[-1, 0] for i in (0, 2, 3)]
 
 
 def test_a_fleet_diagnosis_reports_each_arm(client):
