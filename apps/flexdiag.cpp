@@ -4,7 +4,7 @@
 #include <thread>
 
 #include "app_main.hpp"
-#include "flexlink/parse.hpp"
+#include "flexdiag_args.hpp"
 #include "flexlink/ident/diagnosis.hpp"
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/ident/report.hpp"
@@ -30,43 +30,17 @@ static const char* kUsage =
 int main(int argc, char** argv) {
   using namespace flexlink;
   return app::run(argc, argv, "flexdiag", kUsage, [](const std::vector<std::string>& args) {
-    std::string scenario, recording, out, input_column;
-    DiagnosisOptions opt;
-    opt.threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    bool quiet = false;
-    for (std::size_t i = 0; i < args.size(); ++i) {
-      const std::string& a = args[i];
-      if (a == "--scenario") scenario = app::option_value(args, i);
-      else if (a == "--recording") recording = app::option_value(args, i);
-      else if (a == "--out" || a == "-o") out = app::option_value(args, i);
-      else if (a == "--input-column") input_column = app::option_value(args, i);
-      else if (a == "--segment") opt.segment_duration = real_option(a, app::option_value(args, i), 0.05);
-      else if (a == "--threads") opt.threads = static_cast<int>(std::min(integer_option(a, app::option_value(args, i), 1), 1024L));
-      else if (a == "--quiet") quiet = true;
-      else if (a == "--replay") {
-        const std::string v = app::option_value(args, i);
-        if (v == "auto") opt.replay = ReplayMode::Auto;
-        else if (v == "open_loop") opt.replay = ReplayMode::OpenLoop;
-        else if (v == "closed_loop") opt.replay = ReplayMode::ClosedLoop;
-        else if (v == "multiple_shooting") opt.replay = ReplayMode::MultipleShooting;
-        else throw InputError("option --replay: '" + v + "' is not one of auto, open_loop, closed_loop, multiple_shooting");
-      } else {
-        throw InputError("unknown option " + a + " (see --help)");
-      }
-    }
-    if (scenario.empty() || recording.empty() || out.empty())
-      throw InputError("--scenario, --recording and --out are all required (see --help)");
-    const Scenario nominal = load_scenario(scenario);
-    const std::vector<std::string> columns = input_column.empty() ? std::vector<std::string>{} : app::comma_list(input_column, "--input-column");
-    const Recording rec = load_recording(recording, nominal, columns);
-    if (!quiet) {
-      opt.progress = [](const std::string& line) { std::cerr << "flexdiag: " << line << "\n"; };
+    app::DiagArgs a = app::parse_flexdiag_args(args, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    const Scenario nominal = load_scenario(a.scenario);
+    const Recording rec = load_recording(a.recording, nominal, a.input_columns);
+    if (!a.quiet) {
+      a.options.progress = [](const std::string& line) { std::cerr << "flexdiag: " << line << "\n"; };
       for (const std::string& n : rec.notes) std::cerr << "flexdiag: note: " << n << "\n";
     }
-    const Diagnosis d = diagnose(nominal, rec, opt);
-    write_diagnosis(out, d, nominal, rec);
-    if (!quiet) {
-      std::cerr << "flexdiag: verdict: " << verdict_line(d) << "; replay " << to_string(d.replay) << "; " << d.run_time << " s; wrote " << out
+    const Diagnosis d = diagnose(nominal, rec, a.options);
+    write_diagnosis(a.out, d, nominal, rec);
+    if (!a.quiet) {
+      std::cerr << "flexdiag: verdict: " << verdict_line(d) << "; replay " << to_string(d.replay) << "; " << d.run_time << " s; wrote " << a.out
                 << "/report.json, report.html, fitted.yaml\n";
     }
     return 0;

@@ -77,13 +77,19 @@ flexlink_add_labelled_tests(diag diag TIMEOUT 600)
 # "[  SKIPPED ]", which gtest_discover_tests maps to a skip), where that folder is absent.
 flexlink_add_labelled_tests(real real)
 
-# Includes run downward only (README "Architecture"): a script over every #include line of include/, src/ and
-# apps/; the second test plants an upward include (model → io) and expects the script to name it.
+# Includes run downward only (README "Architecture"): a script over every #include line of include/, src/, apps/
+# and python/src/; the second test plants an upward include (model → io) and expects the script to name it, the
+# third one of the truth plant (not installed) into the Python module.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layering COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layering.detects_planted_include
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR}
                  --plant src/model/names.cpp:1:flexlink/io/csv.hpp)
+add_test(NAME layering.python_does_not_include_the_truth_plant
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR}
+                 --plant python/src/model.cpp:1:flexlink/truth/truth_plant.hpp)
+set_tests_properties(layering.python_does_not_include_the_truth_plant PROPERTIES LABELS layering
+  PASS_REGULAR_EXPRESSION "python/src/model.cpp:1: python includes truth .*\n.*1 upward include")
 set_tests_properties(layering PROPERTIES LABELS layering)
 set_tests_properties(layering.detects_planted_include PROPERTIES LABELS layering
   PASS_REGULAR_EXPRESSION "src/model/names.cpp:1: model includes io .*\n.*1 upward include")

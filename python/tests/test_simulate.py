@@ -10,6 +10,8 @@ from conftest import ROOT, read_csv, run_app, shipped_scenarios
 
 @pytest.mark.parametrize("path", shipped_scenarios(), ids=lambda p: p.stem)
 def test_every_number_equals_flexsim(path, tmp_path):
+    if path.parent.name == "real" and not (ROOT.parent / "shared/data/real").is_dir():
+        pytest.skip("the real recordings (../shared/data/real) are not beside this clone")  # as the label-real tests
     out = tmp_path / "out.csv"
     p = run_app("flexsim", path.name, "-o", out, "--quiet", cwd=path.parent)
     assert p.returncode == 0, p.stderr

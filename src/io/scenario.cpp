@@ -3,6 +3,7 @@
 // type and physical range, and every message is one line "FILE:LINE:COL: KEY.PATH: what is wrong".
 #include "flexlink/io/scenario.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <system_error>
 #include <utility>
@@ -1519,23 +1521,81 @@ ContactSpec Parser::contact(const Value& v, std::size_t joints) const {
   return spec;
 }
 
+// Where a document's root node starts (the parse's check for a second document), ignoring everything else.
+struct DocumentRoots : YAML::EventHandler {
+  YAML::Mark last;
+  bool pending = false;
+  void root(const YAML::Mark& mark) {
+    if (pending) last = mark;
+    pending = false;
+  }
+  void OnDocumentStart(const YAML::Mark& mark) override { last = mark, pending = true; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { root(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { root(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { root(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { root(m); }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { root(m); }
+  void OnMapEnd() override {}
+};
+
+// Where the text's first token is a ',', ']' or '}' (after blanks, comments and a '---'), which yaml-cpp reads as
+// an empty document; pos −1 when it is not.
+YAML::Mark stray_flow_token(const std::string& text) {
+  YAML::Mark m;
+  m.pos = m.line = m.column = 0;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+    } else if (c == '\n') {
+      ++i, ++m.line, m.column = 0;
+      continue;
+    } else if (c == ' ' || c == '\t' || c == '\r') {
+      ++i, ++m.column;
+      continue;
+    } else if (text.compare(i, 3, "---") == 0 && m.column == 0) {
+      i += 3, m.column += 3;
+      continue;
+    } else {
+      if (c == ',' || c == ']' || c == '}') {
+        m.pos = static_cast<int>(i);
+        return m;
+      }
+      break;
+    }
+  }
+  m.pos = -1;
+  return m;
+}
+
 Scenario Parser::parse(const std::string& text_in) {
-  std::vector<YAML::Node> documents;
+  // The first document, then whether a second one starts. Not YAML::LoadAll: on a stray ',' outside a collection
+  // yaml-cpp 0.7 returns an empty document for ever without consuming it, and LoadAll collects them until memory
+  // runs out (yaml-cpp issue #1040, fixed upstream by PR #1319; found by tests/unit/test_fuzz.cpp).
+  YAML::Node document;
+  std::optional<YAML::Mark> second;
   try {
-    documents = YAML::LoadAll(text_in);
+    document = YAML::Load(text_in);
+    std::istringstream in(text_in);
+    YAML::Parser events(in);
+    DocumentRoots roots;
+    if (events.HandleNextDocument(roots) && events.HandleNextDocument(roots)) second = roots.last;
   } catch (const YAML::ParserException& e) {
     fail(e.mark, "YAML syntax error", e.msg);
   } catch (const YAML::Exception& e) {
     fail(e.mark, "YAML error", e.msg);
   }
-  const YAML::Mark start;  // 0:0
-  if (documents.empty() || documents.front().IsNull()) {
-    fail(start, "(document)", "the scenario is empty; expected a map with at least a links section");
+  if (document.IsNull()) {
+    const YAML::Mark stray = stray_flow_token(text_in);
+    if (stray.pos >= 0)
+      fail(stray, "YAML syntax error", std::string("a '") + text_in[static_cast<std::size_t>(stray.pos)] + "' outside a flow collection");
+    fail(YAML::Mark(), "(document)", "the scenario is empty; expected a map with at least a links section");
   }
-  if (documents.size() > 1) {
-    fail(documents[1].Mark(), "(document)", "more than one YAML document; a scenario is a single document");
-  }
-  const Value root{documents.front(), "", documents.front().Mark()};
+  if (second) fail(*second, "(document)", "more than one YAML document; a scenario is a single document");
+  const Value root{document, "", document.Mark()};
   if (!root.node.IsMap()) {
     fail(root.mark, "(document)", "expected a map of sections (name, links, ...), got " + describe(root.node));
   }

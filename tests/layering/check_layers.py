@@ -2,7 +2,8 @@
 """Fails when an include runs upward in flexlink's layer order (README, "Architecture").
 
 Usage: check_layers.py ROOT [--plant FILE:LINE:HEADER]
-Scans ROOT/include/flexlink/<layer>/ and ROOT/src/<layer>/ (and ROOT/apps as the top layer) for
+Scans ROOT/include/flexlink/<layer>/ and ROOT/src/<layer>/ (and ROOT/apps and the Python module's sources
+ROOT/python/src as the top layer) for
 #include "flexlink/<layer>/..." lines and reports every one whose target layer is above the including file's.
 --plant adds a fictitious include (to show the check fails on one); the exit code is 1 on any violation.
 """
@@ -12,14 +13,17 @@ import sys
 
 ORDER = ["model", "modes", "dynamics", "control", "sim", "traj", "io", "ident", "truth", "apps"]
 RANK = {name: i for i, name in enumerate(ORDER)}
+# the Python module sits beside the apps, but links the installed library only: not the truth plant
+RANK["python"] = RANK["apps"]
+NOT_FROM = {"python": {"truth"}}
 # public headers "flexlink/<layer>/…" and the library's private ones "<layer>/detail/…" (src/ on the path)
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](?:flexlink/)?([a-z_]+)/')
 
 
 def layer_of(path: pathlib.Path, root: pathlib.Path):
     rel = path.relative_to(root).parts
-    if rel[0] == "apps":
-        return "apps"
+    if rel[0] in ("apps", "python"):
+        return rel[0]
     if rel[0] == "include" and len(rel) > 3:
         return rel[2]
     if rel[0] == "src" and len(rel) > 2:
@@ -33,7 +37,7 @@ def main(argv):
     if len(argv) > 3 and argv[2] == "--plant":
         f, line, header = argv[3].split(":", 2)
         planted.append((root / f, int(line), f'#include "{header}"'))
-    files = [p for d in ("include/flexlink", "src", "apps") for p in (root / d).rglob("*")
+    files = [p for d in ("include/flexlink", "src", "apps", "python/src") for p in (root / d).rglob("*")
              if p.suffix in (".hpp", ".cpp", ".h")]
     violations = []
     for path in sorted(files):
@@ -47,6 +51,9 @@ def main(argv):
             if m and m.group(1) in RANK and RANK[m.group(1)] > RANK[here]:
                 violations.append(f"{path.relative_to(root)}:{number}: {here} includes {m.group(1)} "
                                   f"(above it in {' < '.join(ORDER)}): {text.strip()}")
+            elif m and m.group(1) in NOT_FROM.get(here, ()):
+                violations.append(f"{path.relative_to(root)}:{number}: {here} includes {m.group(1)} "
+                                  f"(not part of the installed library it links): {text.strip()}")
     for v in violations:
         print(v)
     print(f"layering: {len(files)} files, {len(violations)} upward includes")
