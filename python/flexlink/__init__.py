@@ -28,16 +28,8 @@ from ._flexlink import (  # noqa: F401  (re-exported)
     SolverError,
     TransferFunction,
     __version__,
-    arm_frequencies,
-    bode,
-    frequencies,
     linearize,
-    load_recording,
-    mode_shapes,
-    plan,
-    plant as _plant,
     static_equilibrium,
-    transfer_function,
 )
 from . import _flexlink
 
@@ -109,9 +101,29 @@ def scenario_dict(path: str | os.PathLike) -> dict:
     return d
 
 
-def plant(scenario) -> Plant:
-    """The plant (dynamic model) a run of the scenario uses."""
-    return _plant(load_scenario(scenario))
+def _takes_scenario(f):
+    """f with its first argument a Scenario, a YAML path or a dict (what load_scenario takes)."""
+    import functools
+
+    @functools.wraps(f)
+    def g(scenario, *args, **kwargs):
+        return f(load_scenario(scenario), *args, **kwargs)
+
+    return g
+
+
+plant = _takes_scenario(_flexlink.plant)
+frequencies = _takes_scenario(_flexlink.frequencies)
+arm_frequencies = _takes_scenario(_flexlink.arm_frequencies)
+mode_shapes = _takes_scenario(_flexlink.mode_shapes)
+transfer_function = _takes_scenario(_flexlink.transfer_function)
+bode = _takes_scenario(_flexlink.bode)
+plan = _takes_scenario(_flexlink.plan)
+
+
+def load_recording(path: str | os.PathLike, scenario, input_columns: list[str] | None = None) -> Recording:
+    """Reads and checks a recording for a scenario (flexdiag's --recording and --input-column)."""
+    return _flexlink.load_recording(os.fspath(path), load_scenario(scenario), list(input_columns or []))
 
 
 class Controller:
@@ -166,7 +178,7 @@ def diagnose(scenario, recording, out: str | os.PathLike | None = None, input_co
     fitted.yaml there. `progress` is called with one line per fitted candidate (from the fitting threads)."""
     nominal = load_scenario(scenario)
     if not isinstance(recording, Recording):
-        recording = load_recording(os.fspath(recording), nominal, list(input_columns or []))
+        recording = load_recording(recording, nominal, input_columns)
     elif input_columns:
         raise InputError("input_columns: give them with the recording's path, not with a loaded Recording")
     d = _flexlink._diagnose(nominal, recording, replay, int(threads), float(segment), progress)

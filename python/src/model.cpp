@@ -74,6 +74,16 @@ void bind_model(nb::module_& m) {
         check_size("q", q, p.dofs());
         return p.potential_energy(q);
       }, "q"_a)
+      .def("joint_angle", [](const Plant& p, int joint, const Vec& q) {
+        check_size("q", q, p.dofs());
+        if (joint < 1 || joint > p.joints()) throw InputError("joint " + std::to_string(joint) + " out of range 1.." + std::to_string(p.joints()));
+        return p.joint_angle(joint - 1, q);
+      }, "joint"_a, "q"_a, "what joint's encoder reads (1-based) [rad]")
+      .def("curvature", [](const Plant& p, int link, double x, const Vec& q) {
+        check_size("q", q, p.dofs());
+        if (link < 1 || link > p.joints()) throw InputError("link " + std::to_string(link) + " out of range 1.." + std::to_string(p.joints()));
+        return p.curvature(link - 1, x, q);
+      }, "link"_a, "x"_a, "q"_a, "w''(x) of link (1-based) [1/m]")
       .def("point_position", [](const Plant& p, int link, double x, const Vec& q) {
         check_size("q", q, p.dofs());
         if (link < 1 || link > p.joints()) throw InputError("link " + std::to_string(link) + " out of range 1.." + std::to_string(p.joints()));

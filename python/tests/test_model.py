@@ -84,3 +84,17 @@ def test_plan_equals_flextraj(tmp_path):
     assert report["duration"] == pytest.approx(2.0) and "summary" in report
     with pytest.raises(flexlink.InputError, match="no trajectory section to plan"):
         flexlink.plan(flexlink.load_scenario(ROOT / "data/scenarios/default.yaml"))
+
+
+def test_every_scenario_function_takes_a_path_a_dict_or_a_scenario():
+    d = flexlink.scenario_dict(DLP)
+    by_path, by_dict = flexlink.frequencies(DLP), flexlink.frequencies(d)
+    assert all(np.array_equal(by_path[k], by_dict[k]) for k in by_path)
+    assert np.array_equal(flexlink.transfer_function(DLP, "hub").poles, flexlink.transfer_function(d, "hub").poles)
+    p = flexlink.plant(DLP)
+    q = np.array([0.3, 0.01, -0.002, 0.0005])
+    # the unconstrained modes leave the hub clamped to the link (φ'(0) = 0): the encoder reads θ
+    assert p.joint_angle(1, q) == pytest.approx(0.3, abs=1e-15)
+    assert p.curvature(1, 0.0, np.zeros(4)) == 0.0 and p.curvature(1, 0.0, q) != 0.0
+    with pytest.raises(flexlink.InputError, match="^joint 2 out of range 1..1"):
+        p.joint_angle(2, q)
