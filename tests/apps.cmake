@@ -219,3 +219,9 @@ flexlink_app_test(app.flexdiag.input_column_count -DCMD=$<TARGET_FILE:flexdiag>
 flexlink_app_test(app.flexdiag.recording_missing_column -DCMD=$<TARGET_FILE:flexdiag>
   "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/data/recordings/open_input.csv|--out|${APP_OUT}/diag_bad2"
   -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=hub_angle" -DMUST_NOT_EXIST=${APP_OUT}/diag_bad2)
+# Two rows left out of a recording (a gap in its times): the replays run on a uniform grid, so the diagnosis refuses
+# it naming the row, instead of comparing every later sample with the wrong model value (issue #17 item 7).
+flexlink_app_test(app.flexdiag.recording_gap -DCMD=$<TARGET_FILE:flexdiag>
+  "-DARGS=--scenario|${PROJECT_SOURCE_DIR}/data/recordings/nominal_open.yaml|--recording|${PROJECT_SOURCE_DIR}/tests/recordings/open_clean_gap.csv|--out|${APP_OUT}/diag_gap"
+  -DEXPECT_RC=2 -DSTDERR_ONE_LINE=ON "-DSTDERR_REGEX=open_clean_gap.csv: row 200, column 't': 0.4 s follows 0.394 s, a step of 0.006 s where the others are 0.002 s: the diagnosis needs uniform sampling"
+  -DMUST_NOT_EXIST=${APP_OUT}/diag_gap)

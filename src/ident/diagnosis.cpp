@@ -334,9 +334,28 @@ Scenario replay_scenario(const Scenario& model, const Recording& rec, ReplayMode
   return s;
 }
 
+namespace {
+// The replays run on the uniform grid t_0 + k T (T the median spacing) and are compared with the recording sample by
+// sample, so a gap (rows left out) or jitter in its times would shift every later sample against its model value.
+void check_uniform(const Recording& r) {
+  if (r.t.size() < 2) return;
+  std::vector<double> dt(r.t.size() - 1);
+  for (std::size_t k = 1; k < r.t.size(); ++k) dt[k - 1] = r.t[k] - r.t[k - 1];
+  std::vector<double> sorted = dt;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+  const double T = sorted[sorted.size() / 2];
+  for (std::size_t k = 0; k < dt.size(); ++k)
+    if (std::abs(dt[k] - T) > 1e-6 * T)
+      throw InputError(r.path + ": row " + std::to_string(k + 3) + ", column 't': " + detail::num(r.t[k + 1]) + " s follows " +
+                       detail::num(r.t[k]) + " s, a step of " + detail::num(dt[k]) + " s where the others are " + detail::num(T) +
+                       " s: the diagnosis needs uniform sampling; give the missing rows back (their sensor cells may be empty: missing samples)");
+}
+}  // namespace
+
 Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const DiagnosisOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
   if (nominal.arm.links.empty()) throw InputError("diagnose: the scenario has no links");
+  check_uniform(recording);
   Problem P;
   P.nominal = nominal;
   P.fast = opt.exact_linear_replay;
