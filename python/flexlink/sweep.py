@@ -93,11 +93,12 @@ def _diagnose_task(i: int, case: tuple, options: dict) -> dict:
         d = flexlink.diagnose(scenario, recording, **options)
         row["verdict"] = d.verdict
         row["verdict_line"] = d.verdict_line
-        best = d.selected[0] if d.selected else (d.candidates[0] if d.candidates else None)
-        row["effect"] = best["name"] if d.selected else None
-        row["parameters"] = best["parameters"] if d.selected else []
-        row["heldout_before"] = best["heldout_before"] if best else float("nan")
-        row["heldout_after"] = best["heldout_after"] if d.selected else best["heldout_before"] if best else float("nan")
+        selected = d.selected[0] if d.selected else None
+        nominal = d.candidates[0]["heldout_before"] if d.candidates else float("nan")  # the nominal model's
+        row["effect"] = selected["name"] if selected else None
+        row["parameters"] = selected["parameters"] if selected else []
+        row["heldout_before"] = nominal
+        row["heldout_after"] = selected["heldout_after"] if selected else nominal
         row["run_time"] = d.run_time
     except Exception as e:
         row["error"] = f"{type(e).__name__}: {e}"

@@ -117,7 +117,8 @@ struct Diagnosis {
   double run_time = 0.0;                       //!< [s] wall clock
 };
 
-//! Runs the diagnosis of `recording` against `nominal`.
+//! Runs the diagnosis of `recording` against `nominal`. InputError naming the row for a recording whose sample
+//! times are not uniform (a gap, jitter): the replays run on a uniform grid and are compared sample by sample.
 Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const DiagnosisOptions& options = {});
 
 //! The scenario that replays `recording` through `model` as the diagnosis does (mode OpenLoop or ClosedLoop;
