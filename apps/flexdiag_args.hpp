@@ -32,16 +32,8 @@ inline DiagArgs parse_flexdiag_args(const std::vector<std::string>& args, int th
     else if (a == "--segment") d.options.segment_duration = real_option(a, option_value(args, i), 0.05);
     else if (a == "--threads") d.options.threads = static_cast<int>(std::min(integer_option(a, option_value(args, i), 1), 1024L));
     else if (a == "--quiet") d.quiet = true;
-    else if (a == "--replay") {
-      const std::string v = option_value(args, i);
-      if (v == "auto") d.options.replay = ReplayMode::Auto;
-      else if (v == "open_loop") d.options.replay = ReplayMode::OpenLoop;
-      else if (v == "closed_loop") d.options.replay = ReplayMode::ClosedLoop;
-      else if (v == "multiple_shooting") d.options.replay = ReplayMode::MultipleShooting;
-      else throw InputError("option --replay: '" + v + "' is not one of auto, open_loop, closed_loop, multiple_shooting");
-    } else {
-      throw InputError("unknown option " + a + " (see --help)");
-    }
+    else if (a == "--replay") d.options.replay = replay_mode(option_value(args, i), "option --replay");
+    else throw InputError("unknown option " + a + " (see --help)");
   }
   if (d.scenario.empty() || d.recording.empty() || d.out.empty())
     throw InputError("--scenario, --recording and --out are all required (see --help)");

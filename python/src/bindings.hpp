@@ -24,6 +24,14 @@ inline Array2 view(const Eigen::MatrixXd& m, nb::handle owner) {
                 {1, static_cast<int64_t>(m.rows())});
 }
 
+//! A numpy array of n T that owns its memory (zeros); `data` is where C++ writes into it.
+template <class T>
+nb::object owned_array(std::size_t n, T*& data) {
+  data = new T[n ? n : 1]();
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  return nb::cast(nb::ndarray<nb::numpy, T, nb::ndim<1>>(data, {n}, owner));
+}
+
 //! A numpy array that owns a copy of `v`.
 nb::object copy_array(const std::vector<double>& v);
 //! A dict column name → numpy array (copies) of `table`.

@@ -61,14 +61,6 @@ nb::dict candidate_dict(const CandidateFit& f) {
   return d;
 }
 
-ReplayMode replay_mode(const std::string& v) {
-  if (v == "auto") return ReplayMode::Auto;
-  if (v == "open_loop") return ReplayMode::OpenLoop;
-  if (v == "closed_loop") return ReplayMode::ClosedLoop;
-  if (v == "multiple_shooting") return ReplayMode::MultipleShooting;
-  throw InputError("replay: '" + v + "' is not one of auto, open_loop, closed_loop, multiple_shooting");
-}
-
 }  // namespace
 
 void bind_diagnosis(nb::module_& m) {
@@ -127,7 +119,7 @@ void bind_diagnosis(nb::module_& m) {
   m.def("_diagnose", [](const Scenario& nominal, const Recording& recording, const std::string& replay, int threads,
                         double segment, nb::object progress) {
     DiagnosisOptions opt;
-    opt.replay = replay_mode(replay);
+    opt.replay = replay_mode(replay, "replay");
     if (threads < 1) throw InputError("threads: must be at least 1, got " + std::to_string(threads));
     opt.threads = threads;
     if (!(segment >= 0.05)) throw InputError("segment: must be at least 0.05 s");

@@ -37,10 +37,10 @@ Vec forward_dynamics(const Plant& p, const Vec& q, const Vec& qd, const Vec& u) 
 }
 
 nb::object complex_array(const std::vector<std::complex<double>>& v) {
-  auto* data = new std::complex<double>[v.size() ? v.size() : 1];
+  std::complex<double>* data = nullptr;
+  nb::object a = owned_array(v.size(), data);
   std::copy(v.begin(), v.end(), data);
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<std::complex<double>*>(p); });
-  return nb::cast(nb::ndarray<nb::numpy, std::complex<double>, nb::ndim<1>>(data, {v.size()}, owner));
+  return a;
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // flexlink._flexlink: the C++ library for Python. The package (python/flexlink/__init__.py) re-exports it and adds
 // the parts written in Python (the Controller base class, scenario dicts, sweeps on Dask).
-#include <cstring>
+#include <algorithm>
 
 #include "bindings.hpp"
 #include "flexlink/error.hpp"
@@ -9,10 +9,10 @@
 namespace flexlink::python {
 
 nb::object copy_array(const std::vector<double>& v) {
-  auto* data = new double[v.size() ? v.size() : 1];
-  if (!v.empty()) std::memcpy(data, v.data(), v.size() * sizeof(double));
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
-  return nb::cast(nb::ndarray<nb::numpy, double, nb::ndim<1>>(data, {v.size()}, owner));
+  double* data = nullptr;
+  nb::object a = owned_array(v.size(), data);
+  std::copy(v.begin(), v.end(), data);
+  return a;
 }
 
 nb::dict table_dict(const CsvTable& table) {

@@ -18,13 +18,6 @@
 namespace flexlink::python {
 namespace {
 
-// A numpy array of n doubles that owns its memory; `data` is where the host writes into it.
-nb::object owned_array(std::size_t n, double*& data) {
-  data = new double[n ? n : 1]();
-  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
-  return nb::cast(nb::ndarray<nb::numpy, double, nb::ndim<1>>(data, {n}, owner));
-}
-
 std::string shape_text(nb::handle shape) {
   std::string s = "(";
   const nb::tuple t = nb::borrow<nb::tuple>(shape);
@@ -155,7 +148,7 @@ class PythonController final : public Controller {
 // A simulation's result with the matrices the numpy views show.
 struct Result {
   SimulationResult result;
-  Eigen::MatrixXd q, qd, u, sensors, contact_forces;
+  Eigen::MatrixXd q, qd, u, contact_forces;
   std::string summary;
   double run_time = 0.0;  // [s] wall clock of the C++ simulation alone (the Python layer's overhead is the rest)
 };
@@ -245,7 +238,6 @@ void bind_simulation(nb::module_& m) {
       out->q = out->result.q();
       out->qd = out->result.qd();
       out->u = out->result.u();
-      out->sensors = out->result.sensors();
       out->contact_forces = out->result.contact_forces();
     }
     return out;

@@ -31,6 +31,12 @@ const char* to_string(ReplayMode mode) {
   return "?";
 }
 
+ReplayMode replay_mode(const std::string& text, const std::string& what) {
+  for (ReplayMode m : {ReplayMode::Auto, ReplayMode::OpenLoop, ReplayMode::ClosedLoop, ReplayMode::MultipleShooting})
+    if (text == to_string(m)) return m;
+  throw InputError(what + ": '" + text + "' is not one of auto, open_loop, closed_loop, multiple_shooting");
+}
+
 std::string CandidateFit::name() const {
   std::string n;
   for (const Effect& e : effects) n += (n.empty() ? "" : "+") + e.name();
@@ -338,17 +344,15 @@ namespace {
 // The replays run on the uniform grid t_0 + k T (T the median spacing) and are compared with the recording sample by
 // sample, so a gap (rows left out) or jitter in its times would shift every later sample against its model value.
 void check_uniform(const Recording& r) {
-  if (r.t.size() < 2) return;
-  std::vector<double> dt(r.t.size() - 1);
-  for (std::size_t k = 1; k < r.t.size(); ++k) dt[k - 1] = r.t[k] - r.t[k - 1];
-  std::vector<double> sorted = dt;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-  const double T = sorted[sorted.size() / 2];
-  for (std::size_t k = 0; k < dt.size(); ++k)
-    if (std::abs(dt[k] - T) > 1e-6 * T)
+  if (r.uniform) return;
+  const double T = r.sample_period;  // the median step, and `uniform` within 1e-6 of it (load_recording)
+  for (std::size_t k = 0; k + 1 < r.t.size(); ++k) {
+    const double dt = r.t[k + 1] - r.t[k];
+    if (std::abs(dt - T) > 1e-6 * T)
       throw InputError(r.path + ": row " + std::to_string(k + 3) + ", column 't': " + detail::num(r.t[k + 1]) + " s follows " +
-                       detail::num(r.t[k]) + " s, a step of " + detail::num(dt[k]) + " s where the others are " + detail::num(T) +
+                       detail::num(r.t[k]) + " s, a step of " + detail::num(dt) + " s where the others are " + detail::num(T) +
                        " s: the diagnosis needs uniform sampling; give the missing rows back (their sensor cells may be empty: missing samples)");
+  }
 }
 }  // namespace
 

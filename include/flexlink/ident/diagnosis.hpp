@@ -35,6 +35,8 @@ enum class ReplayMode {
   MultipleShooting,  ///< segments under the recorded torque, each started from the state measured at its start
 };
 const char* to_string(ReplayMode mode);
+//! The mode to_string() names; InputError "WHAT: 'TEXT' is not one of auto, open_loop, closed_loop, multiple_shooting".
+ReplayMode replay_mode(const std::string& text, const std::string& what);
 
 struct DiagnosisOptions {
   ReplayMode replay = ReplayMode::Auto;
