@@ -123,6 +123,12 @@ flexlink_app_test(app.flexsim.ralf_force_step -DCMD=$<TARGET_FILE:flexsim>
   "-DARGS=${SCENARIOS}/ralf_force_step.yaml|-o|${APP_OUT}/ralf_force_step_check.csv" -DMUST_EXIST=${APP_OUT}/ralf_force_step_check.csv
   "-DSTDERR_REGEX=controller: force/position \\(Rocco-Book; position loops 30 rad/s, damping 0.6; force loop K_I 30 to 50 N; fast control on, sampled at 5000 Hz\\).*normal force 36.2[0-9]* to 51.2[0-9]* N; no make or break")
 
+# Figs. 5-6 on the seed's chord angles: the fast law placed under the slow PD holds the wall and takes λ from the rest
+# 31.8 N (the inverse start to 30.3 N) to 50 N.
+flexlink_app_test(app.flexsim.ralf_force_step_chord -DCMD=$<TARGET_FILE:flexsim>
+  "-DARGS=${SCENARIOS}/ralf_force_step_chord.yaml|-o|${APP_OUT}/ralf_force_step_chord.csv" -DMUST_EXIST=${APP_OUT}/ralf_force_step_chord.csv
+  "-DSTDERR_REGEX=fast control on, placed under the slow PD; PD on the chord angles, sampled at 5000 Hz\\).*normal force 30.3[0-9]* to 53.6[0-9]* N; no make or break")
+
 # flextraj (issue #5): the De Luca-Panzer plan at level 1.2 N m with its summary, and bad input.
 flexlink_app_test(app.flextraj.deluca_panzer -DCMD=$<TARGET_FILE:flextraj>
   "-DARGS=${SCENARIOS}/deluca_panzer_2008.yaml|-o|${APP_OUT}/dp_traj.csv" -DMUST_EXIST=${APP_OUT}/dp_traj.csv

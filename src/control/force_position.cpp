@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -22,13 +24,106 @@ Eigen::VectorXd per_joint(const std::vector<double>& v, int n, const char* what)
   return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
 }
 
+// The arm linearised at rest at q (no gravity) under the slow PD: ẋ = A x + B u_f on x = (z, ż), z the partition's
+// independent coordinates (free: q; q = T z to first order), whose last n_f are q_f; Y x = (ζ, ζ̇).
+struct UnderPd {
+  Eigen::MatrixXd A, B, Y;
+};
+
+UnderPd linearise_under_pd(const MultilinkPlant& plant, const Eigen::VectorXd& q, const std::vector<Surface>& surfaces,
+                           const SlowLoop& slow) {
+  const int n = plant.joints(), nq = plant.dofs(), nf = nq - n;
+  Eigen::MatrixXd T = Eigen::MatrixXd::Identity(nq, nq);
+  if (!surfaces.empty()) {
+    const TipConstraint con(plant, surfaces);
+    const CoordinatePartition part(con, CoordinatePartition::choose_dependent(con, q));
+    T.resize(nq, part.independent());
+    part.tangent(q, T);
+  }
+  const int nz = static_cast<int>(T.cols()), nx = 2 * nz;
+  Eigen::MatrixXd H(nq, nq), Kq = Eigen::MatrixXd::Zero(nq, nq), C = Eigen::MatrixXd::Zero(n, nq);
+  plant.inertia_matrix(q, H);
+  const Eigen::MatrixXd K = plant.stiffness_matrix().bottomRightCorner(nf, nf);
+  Kq.bottomRightCorner(nf, nf) = K;
+  for (int k = 0; k < nq; ++k) {  // the rows the PD reads (joint_angle is linear in q)
+    Eigen::VectorXd e = q;
+    e(k) += 1.0;
+    for (int j = 0; j < n; ++j) C(j, k) = slow.chord_angles ? (k == j ? 1.0 : 0.0) : plant.joint_angle(j, e) - plant.joint_angle(j, q);
+  }
+  const Eigen::MatrixXd Mc = T.transpose() * H * T, CT = C * T;
+  const Eigen::MatrixXd Minv_B = Mc.ldlt().solve(T.transpose() * plant.input_matrix());
+  UnderPd s;
+  s.A = Eigen::MatrixXd::Zero(nx, nx);
+  s.A.topRightCorner(nz, nz).setIdentity();
+  s.A.bottomLeftCorner(nz, nz) = -Mc.ldlt().solve(T.transpose() * Kq * T) - Minv_B * slow.kp.asDiagonal() * CT;
+  s.A.bottomRightCorner(nz, nz) = -Minv_B * slow.kd.asDiagonal() * CT;
+  s.B = Eigen::MatrixXd::Zero(nx, n);
+  s.B.bottomRows(nz) = Minv_B;
+  s.Y = Eigen::MatrixXd::Zero(2 * nf, nx);
+  s.Y.block(0, nz - nf, nf, nf) = K;
+  s.Y.block(nf, nx - nf, nf, nf) = K;
+  return s;
+}
+
+// Its fast subsystem on (ζ, ζ̇) (see the header).
+void fast_system_under_pd(const MultilinkPlant& plant, const Eigen::VectorXd& q, const std::vector<Surface>& surfaces,
+                          const SlowLoop& slow, Eigen::MatrixXd& A, Eigen::MatrixXd& B) {
+  const int nf = plant.dofs() - plant.joints();
+  const UnderPd lin = linearise_under_pd(plant, q, surfaces, slow);
+  const Eigen::MatrixXd& Acl = lin.A;
+  const Eigen::MatrixXd& Bcl = lin.B;
+  const int nx = static_cast<int>(Acl.rows());
+  // a real basis of eigenvectors, ordered by the eigenvalues' modulus (a conjugate pair as its real and imaginary parts)
+  const Eigen::EigenSolver<Eigen::MatrixXd> es(Acl);
+  const Eigen::VectorXcd& ev = es.eigenvalues();
+  const Eigen::MatrixXcd& X = es.eigenvectors();
+  std::vector<int> order;
+  for (int i = 0; i < nx; ++i) if (ev(i).imag() >= 0.0) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(ev(a)) > std::abs(ev(b)); });
+  Eigen::MatrixXd V(nx, nx);
+  int col = 0;
+  double fast_min = 0.0, slow_max = 0.0;
+  for (int i : order) {
+    if (col < 2 * nf) fast_min = std::abs(ev(i));
+    else slow_max = std::max(slow_max, std::abs(ev(i)));
+    V.col(col++) = X.col(i).real();
+    if (ev(i).imag() > 0.0) V.col(col++) = X.col(i).imag();
+    if (col == 2 * nf + 1 && ev(i).imag() > 0.0)
+      throw InputError(std::string(kForcePositionWho) + "the slow PD's fast subsystem: a pole pair straddles the fast/slow split");
+  }
+  if (nx > 2 * nf && !(slow_max < 0.5 * fast_min))
+    throw InputError(std::string(kForcePositionWho) + "the fast and slow poles under the slow PD do not separate (" +
+                     std::to_string(fast_min) + " against " + std::to_string(slow_max) + " rad/s): lower the position bandwidth");
+  const Eigen::PartialPivLU<Eigen::MatrixXd> Vlu(V);
+  const Eigen::MatrixXd AV = Vlu.solve(Acl * V), BV = Vlu.solve(Bcl);
+  // (ζ, ζ̇) = Y V_f w on the fast subspace: the change of coordinates to the state the fast law reads
+  const Eigen::MatrixXd Cf = lin.Y * V.leftCols(2 * nf);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cf);
+  const Eigen::VectorXd sv = svd.singularValues();
+  if (!(sv(sv.size() - 1) > 1e-10 * sv(0)))
+    throw InputError(std::string(kForcePositionWho) + "(ζ, ζ̇) do not coordinatise the fast subsystem under the slow PD");
+  const Eigen::PartialPivLU<Eigen::MatrixXd> Clu(Cf);
+  A = Cf * AV.topLeftCorner(2 * nf, 2 * nf) * Clu.inverse();
+  B = Cf * BV.topRows(2 * nf);
+}
+
 }  // namespace
 
+Eigen::VectorXcd closed_loop_poles(const MultilinkPlant& plant, const Eigen::VectorXd& q_r,
+                                   const std::vector<Surface>& surfaces, const SlowLoop& slow, const Eigen::MatrixXd& F) {
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(plant.dofs());
+  q.head(plant.joints()) = q_r;
+  const UnderPd lin = linearise_under_pd(plant, q, surfaces, slow);
+  const Eigen::MatrixXd A = F.size() ? Eigen::MatrixXd(lin.A + lin.B * F * lin.Y) : lin.A;
+  return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+}
+
 void fast_system(const MultilinkPlant& plant, const Eigen::VectorXd& q_r, const std::vector<Surface>& surfaces,
-                 Eigen::MatrixXd& A, Eigen::MatrixXd& B) {
+                 Eigen::MatrixXd& A, Eigen::MatrixXd& B, const SlowLoop* slow) {
   const int n = plant.joints(), nq = plant.dofs(), nf = nq - n;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(nq);
   q.head(n) = q_r;
+  if (slow) return fast_system_under_pd(plant, q, surfaces, *slow, A, B);
   Eigen::MatrixXd Hff, G;
   if (surfaces.empty()) {
     fast_model(plant, q, Hff, G);
@@ -152,6 +247,10 @@ void ForcePosition::reset(const Plant& plant) {
       const double wi = std::abs(open(i));
       poles(i) = std::complex<double>(-zf * wi, (open(i).imag() >= 0 ? 1.0 : -1.0) * wi * std::sqrt(1 - zf * zf));
     }
+    if (g_.fast_model == ForcePositionGains::FastModel::SlowLoopClosed) {
+      const SlowLoop slow = slow_loop();
+      fast_system(*plant_, design, on, A, B, &slow);
+    }
     F_ = place_poles(A, B, poles);
   }
   Kff_ = plant.stiffness_matrix().bottomRightCorner(nf_, nf_);
@@ -209,7 +308,9 @@ std::string ForcePosition::describe() const {
     o << "; force loop K_I " << g_.force_gain << " to";
     for (Eigen::Index k = 0; k < lam_d_.size(); ++k) o << " " << lam_d_(k) << " N";
   }
-  o << "; fast control " << (g_.fast ? "on" : "off") << ", sampled at " << g_.rate << " Hz)";
+  o << "; fast control " << (g_.fast ? (g_.fast_model == ForcePositionGains::FastModel::SlowLoopClosed ? "on, placed under the slow PD" : "on") : "off");
+  if (g_.chord_angles) o << "; PD on the chord angles";
+  o << ", sampled at " << g_.rate << " Hz)";
   return o.str();
 }
 

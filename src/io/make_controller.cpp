@@ -216,6 +216,7 @@ std::unique_ptr<Controller> make_force_position(const ControllerSpec& spec) {
   g.filter_frequency = spec.fast_filter;
   g.design_in_contact = !spec.fast_design_free;
   g.chord_angles = spec.chord_angles;
+  if (spec.fast_under_slow_loop) g.fast_model = ForcePositionGains::FastModel::SlowLoopClosed;
   g.rate = spec.rate;
   return std::make_unique<ForcePosition>(std::move(g));
 }

@@ -977,7 +977,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
                            "elbow", "fast_poles", "fast_damping", "fast_rate", "degree", "feedback", "masses", "profile",
                            "motor_step", "outer_every", "bandwidth", "damping", "coulomb", "coulomb_velocity", "coupling",
                            "feedforward", "payload", "gains_per_joint", "deflection", "filter", "force", "force_gain",
-                           "force_start", "fast", "fast_filter", "fast_design", "position_feedback"});
+                           "force_start", "fast", "fast_filter", "fast_design", "fast_model", "position_feedback"});
   ControllerSpec spec;
   spec.kind = choice<ControllerKind>(map.require("type", "joint_pd | state_feedback | inversion | inversion_feedforward | "
                                                          "tip_regulation | two_time_scale | nonlinear_regulator | nested_loop | "
@@ -1012,7 +1012,7 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
   if (spec.kind == ControllerKind::ForcePosition) {
     // Rocco-Book's force/position control (control/force_position.hpp); its surfaces are the contact section's
     map.only({"type", "kp", "kd", "bandwidth", "damping", "setpoint", "force", "force_gain", "force_start", "fast",
-              "fast_damping", "fast_filter", "fast_design", "position_feedback", "rate"},
+              "fast_damping", "fast_filter", "fast_design", "fast_model", "position_feedback", "rate"},
              "a force_position controller");
     spec.rate = positive(map.require("rate", "the sampling rate in Hz (the law reads the contact force)"));
     spec.setpoint = reals(map.require("setpoint", "q^M [rad] on the surfaces (Rocco-Book (18)), " + per_joint), joints,
@@ -1035,6 +1035,8 @@ ControllerSpec Parser::controller(const Value& v, std::size_t joints, std::size_
     if (const Value* x = map.find("fast_design")) spec.fast_design_free = choice<bool>(*x, {{"contact", false}, {"free", true}});
     if (const Value* x = map.find("position_feedback"))
       spec.chord_angles = choice<bool>(*x, {{"encoders", false}, {"chord_angles", true}});
+    if (const Value* x = map.find("fast_model"))
+      spec.fast_under_slow_loop = choice<bool>(*x, {{"boundary_layer", false}, {"slow_loop_closed", true}});
     return spec;
   }
   if (spec.kind == ControllerKind::Inversion || spec.kind == ControllerKind::InversionFeedforward ||

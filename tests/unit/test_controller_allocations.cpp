@@ -45,7 +45,7 @@ TEST(ControllerAllocations, EveryBuiltInLawUpdatesWithoutAllocating) {
   for (const char* file : {"default.yaml", "vertical_two_link.yaml", "deluca_panzer_state_feedback.yaml", "deluca_panzer_observer.yaml",
                            "two_link_inversion.yaml", "two_link_inversion_feedforward.yaml", "two_link_two_time_scale.yaml",
                            "vertical_tip_regulation.yaml", "deluca_panzer_regulator.yaml",
-                           "feliu_nested_loop_1992.yaml", "ralf_force_step.yaml"}) {
+                           "feliu_nested_loop_1992.yaml", "ralf_force_step.yaml", "ralf_force_step_chord.yaml"}) {
     const Scenario s = load_scenario(dir + file);
     const auto plant = make_plant(s.arm);
     const auto c = make_controller(s.controller, s.sensors, plant.get());

@@ -38,7 +38,8 @@ ForcePositionGains seed_gains(double force, bool fast) {
 // The static equilibrium on the wall under u(q) = K_P(q^M − θ_e) + g_r(θ_e, 0), θ_e the encoder angles (the law at
 // rest: η = 0, u^F = 0),
 // by Newton on the reduced statics Tᵀf = 0 with a difference Jacobian.
-Eigen::VectorXd wall_equilibrium(const MultilinkPlant& plant, const ForcePosition& law, const Eigen::Vector2d& qM) {
+Eigen::VectorXd wall_equilibrium(const MultilinkPlant& plant, const ForcePosition& law, const Eigen::Vector2d& qM,
+                                 bool chord_angles = false) {
   const int nq = plant.dofs();
   const TipConstraint con(plant, {kWall});
   Eigen::VectorXd q = Eigen::VectorXd::Zero(nq);
@@ -50,7 +51,7 @@ Eigen::VectorXd wall_equilibrium(const MultilinkPlant& plant, const ForcePositio
   auto residual = [&](const Eigen::VectorXd& zz, Eigen::VectorXd& qq) {
     part.solve_positions(zz, qq);
     Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nq);
-    for (int j = 0; j < 2; ++j) q0(j) = plant.joint_angle(j, qq);
+    for (int j = 0; j < 2; ++j) q0(j) = chord_angles ? qq(j) : plant.joint_angle(j, qq);
     plant.gravity_vector(q0, g);
     const Eigen::VectorXd u = law.kp().cwiseProduct(qM - q0.head(2)) + g.head(2);
     Eigen::MatrixXd Mc(nz, nz);
@@ -176,29 +177,15 @@ TEST(ForcePosition, ForceIntegralSignAndDisconnection) {
 
 // Figs. 5-6: from rest on the wall with the force loop open (the rest force is the equilibrium's), the force set
 // point 50 N at t = 0. With the fast control λ settles at 50 N after an initial move the wrong way (non-minimum
-// phase, as in Fig. 5). Fig. 6 (the slow control alone unstable) is not reproduced with the PD on the encoders —
-// the slow loop alone settles too —, only with the PD on the chord angles, where the fast control does not help.
+// phase, as in Fig. 5). With the PD on the encoders the slow loop alone settles too (Fig. 6 not reproduced there);
+// Fig. 6 is the PD on the chord angles, below.
 TEST(ForcePosition, FiftyNewtonStepFromRestOnTheWall) {
   const MultilinkPlant plant = ralf();
   const Eigen::Vector2d qM = ralf_ik(-3.6, 2.5);
-  for (int v = 0; v < 3; ++v) {  // 0: the seed's controller, 1: slow only, 2: slow only on the chord angles
-    ForcePositionGains g = seed_gains(50.0, v == 0);
-    g.chord_angles = v == 2;
-    ForcePosition law(g);
+  for (int v = 0; v < 2; ++v) {  // 0: the seed's controller, 1: slow only
+    ForcePosition law(seed_gains(50.0, v == 0));
     law.reset(plant);
     const Eigen::VectorXd q0 = wall_equilibrium(plant, law, qM);
-    if (v == 2) {
-      bool diverged = false;
-      try {
-        const SimulationResult r = simulate(plant, wall_run(q0, 1.0), &law);
-        const auto& lam = r.table.column("lambda1");
-        diverged = !r.contact_events.empty() || std::abs(lam.back() - 50.0) > 50.0;
-      } catch (const Error&) {
-        diverged = true;  // the deflection grows until the model fails (H not positive definite, Newton)
-      }
-      EXPECT_TRUE(diverged);
-      continue;
-    }
     const SimulationResult r = simulate(plant, wall_run(q0, 1.5), &law);
     const auto& lam = r.table.column("lambda1");
     const double lam0 = lam.front();
@@ -214,6 +201,74 @@ TEST(ForcePosition, FiftyNewtonStepFromRestOnTheWall) {
     } else {
       EXPECT_GT(first_move, 0.0);  // the slow loop alone starts the right way
     }
+  }
+}
+
+// Figs. 5-6 with the seed's q_r, the pinned-pinned chord angles. On them the PD alone is unstable (a fast mode at
+// 377 rad/s with Re +21 s⁻¹ on the wall, linearised: Fig. 6), and so it stays with the fast law placed on (14) as
+// printed (+54 s⁻¹: (14) freezes the PD, whose derivative on the chord angles drives that mode); placed on the fast
+// subsystem under the PD (FastModel::SlowLoopClosed) it is stable and the 50 N step settles with the inverse start
+// of Fig. 5. q^M 1.4 mm into the wall: on the chord angles Φ(q^M, 0) = 0 would leave no rest force (the pinned-pinned
+// tip is the chord's end), and a slightly pressed rest is what the step starts from.
+TEST(ForcePosition, FigsFiveAndSixOnTheChordAngles) {
+  const MultilinkPlant plant = ralf();
+  const Eigen::Vector2d qM = ralf_ik(-3.6 - 1.4e-3, 2.5);
+  auto chord_gains = [&](bool fast, ForcePositionGains::FastModel model) {
+    ForcePositionGains g = seed_gains(50.0, fast);
+    g.setpoint = {qM(0), qM(1)};
+    g.chord_angles = true;
+    g.fast_model = model;
+    return g;
+  };
+  using FM = ForcePositionGains::FastModel;
+  ForcePosition slow_only(chord_gains(false, FM::BoundaryLayer)), printed(chord_gains(true, FM::BoundaryLayer)),
+      closed(chord_gains(true, FM::SlowLoopClosed));
+  slow_only.reset(plant), printed.reset(plant), closed.reset(plant);
+  const SlowLoop pd = closed.slow_loop();
+  auto max_re = [&](const Eigen::MatrixXd& F, const std::vector<Surface>& on) {
+    return closed_loop_poles(plant, qM, on, pd, F).real().maxCoeff();
+  };
+  const double none = max_re(Eigen::MatrixXd(), {kWall}), with_14 = max_re(printed.fast_gain(), {kWall}),
+               with_closed = max_re(closed.fast_gain(), {kWall});
+  std::printf("on the wall, chord-angle PD: max Re %.4g alone, %.4g with (14)'s fast law, %.4g placed under the PD\n",
+              none, with_14, with_closed);
+  EXPECT_NEAR(none, 21.25, 0.5);
+  EXPECT_GT(with_14, 10.0);            // measured +54.0
+  EXPECT_LT(with_closed, -1.0);        // measured −2.30 (the slow pair −2.30 ± 11.9j)
+  EXPECT_LT(max_re(closed.fast_gain(), {}), -1.0);  // free at the same angles: −14.5
+  // the encoder PD alone, for contrast: stable on the wall
+  SlowLoop encoders = pd;
+  encoders.chord_angles = false;
+  EXPECT_LT(closed_loop_poles(plant, qM, {kWall}, encoders, Eigen::MatrixXd()).real().maxCoeff(), 0.0);
+  // the placed poles are where asked on the fast subsystem under the PD (damping 0.6)
+  Eigen::MatrixXd A, B;
+  fast_system(plant, qM, {kWall}, A, B, &pd);
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(A + B * closed.fast_gain(), false).eigenvalues();
+  for (Eigen::Index i = 0; i < ev.size(); ++i) EXPECT_NEAR(-ev(i).real() / std::abs(ev(i)), 0.6, 1e-6);
+  // the nonlinear runs: slow only diverges, the fast law under the PD settles at 50 N with the inverse start
+  for (ForcePosition* law : {&slow_only, &closed}) {
+    const Eigen::VectorXd q0 = wall_equilibrium(plant, *law, qM, true);
+    if (law == &slow_only) {
+      bool diverged = false;
+      try {
+        const SimulationResult r = simulate(plant, wall_run(q0, 1.0), law);
+        const auto& lam = r.table.column("lambda1");
+        diverged = !r.contact_events.empty() || std::abs(lam.back() - 50.0) > 50.0;
+        EXPECT_GT(r.contact_events.empty() ? 1.0 : r.contact_events.front().t, 0.01);  // not a rest without force
+      } catch (const Error&) {
+        diverged = true;  // the deflection grows until the model fails (H not positive definite, Newton)
+      }
+      EXPECT_TRUE(diverged);
+      continue;
+    }
+    const SimulationResult r = simulate(plant, wall_run(q0, 1.5), law);
+    const auto& lam = r.table.column("lambda1");
+    EXPECT_NEAR(lam.front(), 31.8, 0.5);  // the rest force 1.4 mm in
+    EXPECT_NEAR(lam.back(), 50.0, 0.1);
+    for (double l : lam) EXPECT_GT(l, 0.0);
+    EXPECT_TRUE(r.contact_events.empty());
+    EXPECT_LT(lam[5] - lam.front(), -1.0) << "no inverse response";  // measured −1.42 N
+    RecordProperty("chord_inverse_response_N", test::sci(lam[5] - lam.front()));
   }
 }
 
@@ -296,4 +351,5 @@ TEST(ForcePosition, MoveDownTheWallAtConstantForce) {
 }
 
 }  // namespace
+
 }  // namespace flexlink

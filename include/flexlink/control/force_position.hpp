@@ -15,6 +15,12 @@
 /// (Kautsky-Nichols) on the fast system (14) at a design configuration — on the surfaces or free —:
 ///   d/dt(η₁, ζ̇) = [0 I; −K H_cff 0](η₁, ζ̇) + [0; K G] u_f,   G = the q_f rows of M_c⁻¹ B_cᵀ
 /// (H_c = M_c⁻¹, B_cᵀ = TᵀBᵀ; free, T = I), each open-loop frequency ω_i kept with damping `fast_damping`.
+/// (14) is the ε → 0 limit, in which the slow PD is frozen. With `fast_model = SlowLoopClosed` the fast law is placed
+/// instead on the fast subsystem of the arm linearised under the slow PD (derived here; the seed has no such step):
+/// at rest at (q_r, 0), no gravity, M_c z̈ + Tᵀ blkdiag(0, K) T z = TᵀBᵀ(−K_P C T z − K_D C T ż + u_f), C the rows
+/// the PD reads; its 2 n_f eigenvalues of largest modulus span an invariant subspace that (ζ, ζ̇) coordinatise, and
+/// (A, B) are that subspace's dynamics in them. On RALF this is what lets the fast law repair a PD on the chord
+/// angles (free, at the contact configuration: +49 s⁻¹ unstable without u_f, +68 with (14)'s, −5.4 with this one).
 /// Position gains: K_P,i = ω_p² M̄_ii, K_D,i = 2ζ_p ω_p M̄_ii (M̄ the rigid inertia H_θθ at the design configuration,
 /// q_f = 0), unless given. q̄_r is read from the joint encoders — for pinned bases the hub angles θ + φ'(0)ᵀδ, not the
 /// pinned-pinned model's chord angles θ: on RALF a PD on the chord angles is unstable (linearised at the contact
@@ -52,7 +58,16 @@ struct ForcePositionGains {
   bool design_in_contact = true;          //!< design on the surfaces (the constrained fast system) or free
   double rate = 0.0;                      //!< [Hz], required (the law reads the contact force)
   //! The PD on the model's θ (the pinned-pinned chord angles, Rocco-Book's q_r) instead of the encoders — unstable
-  //! on RALF (see above); for reproducing Fig. 6's mechanism.
+  //! on RALF without a fast law that sees it (see above): Fig. 6's mechanism.
+  bool chord_angles = false;
+  //! The model the fast law is placed on: the boundary layer (14) (the seed's) or the fast subsystem under the slow PD.
+  enum class FastModel { BoundaryLayer, SlowLoopClosed } fast_model = FastModel::BoundaryLayer;
+};
+
+//! The slow PD as the fast subsystem under it sees it (FastModel::SlowLoopClosed): gains per joint, on the encoders
+//! or the chord angles.
+struct SlowLoop {
+  Eigen::VectorXd kp, kd;
   bool chord_angles = false;
 };
 
@@ -73,6 +88,8 @@ class ForcePosition final : public Controller {
   const Eigen::VectorXd& kd() const { return kd_; }
   //! F = [F₁ F₂] (joints × 2 n_f) of the fast law on (η₁, ζ̇).
   const Eigen::MatrixXd& fast_gain() const { return F_; }
+  //! The slow PD as designed (for fast_system() and closed_loop_poles()).
+  SlowLoop slow_loop() const { return {kp_, kd_, g_.chord_angles}; }
   //! u^F of the last update.
   const Eigen::VectorXd& force_command() const { return uF_; }
 
@@ -87,9 +104,17 @@ class ForcePosition final : public Controller {
 };
 
 //! The fast system (14) of `plant` at q_r (q_f = 0), free or with the tip on `surfaces` (their dependent joints
-//! best conditioned): A (2 n_f square) and B (2 n_f × joints) on the state (ζ − ζ̄, ζ̇) under joint torques.
+//! best conditioned): A (2 n_f square) and B (2 n_f × joints) on the state (ζ − ζ̄, ζ̇) under joint torques. With
+//! `slow`, the fast subsystem of the arm under that PD instead (see the file's comment); InputError when its fast
+//! and slow eigenvalues do not separate or (ζ, ζ̇) do not coordinatise the fast subspace.
 void fast_system(const MultilinkPlant& plant, const Eigen::VectorXd& q_r, const std::vector<Surface>& surfaces,
-                 Eigen::MatrixXd& A, Eigen::MatrixXd& B);
+                 Eigen::MatrixXd& A, Eigen::MatrixXd& B, const SlowLoop* slow = nullptr);
+
+//! The eigenvalues of the arm linearised at rest at (q_r, 0) (no gravity; on `surfaces`, in the partition's
+//! independent coordinates) under the slow PD `slow` and the fast law u_f = F (ζ, ζ̇) (F empty: none) — with ζ̄ = 0, so
+//! F also acts on the slow deflection, which the running law's low pass keeps out.
+Eigen::VectorXcd closed_loop_poles(const MultilinkPlant& plant, const Eigen::VectorXd& q_r,
+                                   const std::vector<Surface>& surfaces, const SlowLoop& slow, const Eigen::MatrixXd& F);
 
 //! The largest real part of eig(A − B F) of the fast system over joint configurations: `free` on a grid of
 //! `points` angles per joint over [lo_j, hi_j], and on the surfaces at `points` values of the independent joints

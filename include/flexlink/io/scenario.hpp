@@ -136,6 +136,7 @@ struct ControllerSpec {
   std::vector<double> force_setpoint;                //!< λ_d [N], one per contact surface
   double force_gain = 30.0, force_start = 0.0;       //!< K_I^F [1/s]; when the loop closes [s]
   bool fast_control = true, fast_design_free = false, chord_angles = false;
+  bool fast_under_slow_loop = false;  //!< force_position `fast_model: slow_loop_closed`
   double fast_filter = 0.0;                          //!< ζ̄'s low pass [rad/s]; 0: the position bandwidth
   std::vector<Surface> force_surfaces;               //!< the contact section's surfaces (filled by the loader)
 };
