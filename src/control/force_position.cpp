@@ -141,11 +141,12 @@ void fast_system(const MultilinkPlant& plant, const Eigen::VectorXd& q_r, const 
 
 std::pair<double, double> fast_stability_scan(const MultilinkPlant& plant, const Eigen::MatrixXd& F,
                                               const std::vector<Surface>& surfaces, const Eigen::VectorXd& lo,
-                                              const Eigen::VectorXd& hi, int points) {
+                                              const Eigen::VectorXd& hi, int points, const SlowLoop* slow) {
   const int n = plant.joints(), nq = plant.dofs();
   if (points < 2) throw InputError("fast_stability_scan: points must be >= 2");
   Eigen::MatrixXd A, B;
   auto max_re = [&](const Eigen::VectorXd& qr, const std::vector<Surface>& s) {
+    if (slow) return closed_loop_poles(plant, qr, s, *slow, F).real().maxCoeff();
     fast_system(plant, qr, s, A, B);
     return Eigen::EigenSolver<Eigen::MatrixXd>(A + B * F, false).eigenvalues().real().maxCoeff();
   };

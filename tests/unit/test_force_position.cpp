@@ -103,6 +103,13 @@ TEST(ForcePosition, FastClosedLoopIsStableOverTheWorkspace) {
   std::printf("fast closed loop: max Re free %.4g, on the wall %.4g (seed Fig. 4: < -0.15)\n", free_max, wall_max);
   EXPECT_LT(free_max, -0.15);
   EXPECT_LT(wall_max, -0.15);
+  // and the whole linearised loop (the encoder PD with this fast law, closed_loop_poles()) over the same workspace
+  const SlowLoop pd = law.slow_loop();
+  const auto [whole_free, whole_wall] = fast_stability_scan(plant, law.fast_gain(), {kWall}, Eigen::Vector2d(0.0, 0.3),
+                                                            Eigen::Vector2d(M_PI, 2.8), 25, &pd);
+  std::printf("whole loop: max Re free %.4g, on the wall %.4g\n", whole_free, whole_wall);
+  EXPECT_LT(whole_free, -0.15);  // measured −3.66
+  EXPECT_LT(whole_wall, -0.15);  // measured −4.79
   // the design point itself: every placed pole at damping 0.6
   Eigen::MatrixXd A, B;
   fast_system(plant, Eigen::Vector2d(ralf_ik(-3.6, 2.5)), {kWall}, A, B);
@@ -236,6 +243,18 @@ TEST(ForcePosition, FigsFiveAndSixOnTheChordAngles) {
   EXPECT_GT(with_14, 10.0);            // measured +54.0
   EXPECT_LT(with_closed, -1.0);        // measured −2.30 (the slow pair −2.30 ± 11.9j)
   EXPECT_LT(max_re(closed.fast_gain(), {}), -1.0);  // free at the same angles: −14.5
+  // Fig. 4 for this design, on the whole linearised loop: stable wherever the elbow is bent by 0.95 rad or more (the
+  // design has 1.54); the nearly straight arm is not (+57 s⁻¹ free, +64 on the wall at θ2 = 0.3): gains designed at
+  // one configuration, as the seed's.
+  const auto [bent_free, bent_wall] = fast_stability_scan(plant, closed.fast_gain(), {kWall}, Eigen::Vector2d(0.0, 0.95),
+                                                          Eigen::Vector2d(M_PI, 2.8), 25, &pd);
+  const auto [all_free, all_wall] = fast_stability_scan(plant, closed.fast_gain(), {kWall}, Eigen::Vector2d(0.0, 0.3),
+                                                        Eigen::Vector2d(M_PI, 2.8), 25, &pd);
+  std::printf("whole loop, theta2 >= 0.95: max Re free %.4g, wall %.4g; theta2 >= 0.3: %.4g, %.4g\n", bent_free, bent_wall,
+              all_free, all_wall);
+  EXPECT_LT(bent_free, -0.15);  // measured −9.04
+  EXPECT_LT(bent_wall, -0.15);  // measured −0.194
+  EXPECT_GT(all_free, 0.0);     // measured +57.1
   // the encoder PD alone, for contrast: stable on the wall
   SlowLoop encoders = pd;
   encoders.chord_angles = false;

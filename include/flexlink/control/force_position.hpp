@@ -116,11 +116,12 @@ void fast_system(const MultilinkPlant& plant, const Eigen::VectorXd& q_r, const 
 Eigen::VectorXcd closed_loop_poles(const MultilinkPlant& plant, const Eigen::VectorXd& q_r,
                                    const std::vector<Surface>& surfaces, const SlowLoop& slow, const Eigen::MatrixXd& F);
 
-//! The largest real part of eig(A − B F) of the fast system over joint configurations: `free` on a grid of
+//! The largest real part of eig(A + B F) of the fast system over joint configurations: `free` on a grid of
 //! `points` angles per joint over [lo_j, hi_j], and on the surfaces at `points` values of the independent joints
-//! (the dependent ones solved on them at q_f = 0); {max over free, max over the surfaces}.
+//! (the dependent ones solved on them at q_f = 0); {max over free, max over the surfaces}. With `slow`, of the whole
+//! linearised closed loop under that PD and F (closed_loop_poles()) instead of (14).
 std::pair<double, double> fast_stability_scan(const MultilinkPlant& plant, const Eigen::MatrixXd& F,
                                               const std::vector<Surface>& surfaces, const Eigen::VectorXd& lo,
-                                              const Eigen::VectorXd& hi, int points);
+                                              const Eigen::VectorXd& hi, int points, const SlowLoop* slow = nullptr);
 
 }  // namespace flexlink
