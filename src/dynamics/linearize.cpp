@@ -40,6 +40,17 @@ Eigen::MatrixXd damping(const Plant& p) {
   return as_one_link(p)->linear_model().D;
 }
 
+// The configuration forces beyond Kq: g(q) and, with geometric stiffening, the exact curvature's ∂U_4/∂q — what
+// the static equilibrium balances and whose Jacobian (with K) is the stiffness of (6.99).
+void potential_force(const Plant& p, const Eigen::VectorXd& q, Eigen::VectorXd& g) {
+  p.gravity_vector(q, g);
+  if (const MultilinkPlant* m = as_multilink(p); m && m->geometric_stiffening()) {
+    Eigen::VectorXd f(q.size());
+    m->nonlinear_elastic_force(q, f);
+    g += f;
+  }
+}
+
 }  // namespace
 
 Eigen::MatrixXd gravity_jacobian(const Plant& plant, const Eigen::VectorXd& q) {
@@ -68,6 +79,17 @@ Eigen::MatrixXd gravity_jacobian(const Plant& plant, const Eigen::VectorXd& q) {
 
 namespace {
 
+// ∂/∂q of potential_force(): ∂g/∂q and ∂²U_4/∂q².
+Eigen::MatrixXd potential_jacobian(const Plant& p, const Eigen::VectorXd& q) {
+  Eigen::MatrixXd G = gravity_jacobian(p, q);
+  if (const MultilinkPlant* m = as_multilink(p); m && m->geometric_stiffening()) {
+    Eigen::MatrixXd k(q.size(), q.size());
+    m->nonlinear_elastic_jacobian(q, k);
+    G += k;
+  }
+  return G;
+}
+
 // The one equilibrium solver. The flexible equations after the joint torque u = g_θ is eliminated (the θ rows
 // of Bᵀ are the identity), F(q) = P(g(q) + K q) = 0 with P = [−B_δ  I], over the configurations
 // q = q0 + T δ (T: how the held quantities fix θ as δ moves), by Newton's method on ∂F/∂δ = P(∂g/∂q + K) T.
@@ -82,11 +104,11 @@ Eigen::VectorXd flexible_equilibrium(const Plant& plant, Eigen::VectorXd q0, con
   const Eigen::MatrixXd& K = plant.stiffness_matrix();
   double scale = 0.0;
   for (int it = 0; it < 50; ++it) {
-    plant.gravity_vector(q, g);
+    potential_force(plant, q, g);
     const Eigen::VectorXd F = P * (g + K * q);
     scale = std::max(scale, (P * g).norm());
     if (F.norm() <= 1e-14 * scale) break;
-    const Eigen::MatrixXd Jac = P * (gravity_jacobian(plant, q) + K) * T;
+    const Eigen::MatrixXd Jac = P * (potential_jacobian(plant, q) + K) * T;
     const Eigen::VectorXd step = Jac.partialPivLu().solve(F);
     delta -= step;
     q = q0 + T * delta;
@@ -118,7 +140,7 @@ Linearization linearize(const Plant& plant, const Eigen::VectorXd& q_d, double t
   L.q_d = q_d;
   L.Bt = input_map(plant);
   Eigen::VectorXd g(nq);
-  plant.gravity_vector(q_d, g);
+  potential_force(plant, q_d, g);
   const Eigen::MatrixXd& K = plant.stiffness_matrix();
   const Eigen::VectorXd Kq = K * q_d;
   // u_d = g_θ(q_d) (6.99): K and the friction vanish on the θ rows at rest, which Bᵀ maps one to one.
@@ -133,7 +155,7 @@ Linearization linearize(const Plant& plant, const Eigen::VectorXd& q_d, double t
   }
   L.H.resize(nq, nq);
   plant.inertia_matrix(q_d, L.H);
-  L.K = K + gravity_jacobian(plant, q_d);
+  L.K = K + potential_jacobian(plant, q_d);
   L.D = damping(plant);
   const ArmSpec& arm = plant.arm();
   for (int j = 0; j < n && j < static_cast<int>(arm.joints.size()); ++j) {
@@ -167,7 +189,7 @@ Eigen::VectorXd natural_frequencies_squared(const Plant& plant, const Eigen::Vec
   Eigen::MatrixXd H(nq, nq);
   plant.inertia_matrix(q, H);
   Eigen::MatrixXd K = plant.stiffness_matrix();
-  if (plant.arm().gravity.norm() > 0.0) K += gravity_jacobian(plant, q);
+  K += potential_jacobian(plant, q);
   K = 0.5 * (K + K.transpose());
   if (joints_clamped) {
     if (ne == 0) return Eigen::VectorXd();
@@ -200,7 +222,7 @@ Eigen::VectorXd equilibrium_gravity_torque(const Plant& plant, const std::vector
   }
   const Eigen::VectorXd q = flexible_equilibrium(plant, q0, T);
   Eigen::VectorXd g(nq);
-  plant.gravity_vector(q, g);
+  potential_force(plant, q, g);
   if (q_eq) *q_eq = q;
   return g.head(n);  // u_d = g_θ(q_d): the joint rows (the θ rows of Bᵀ are the identity)
 }

@@ -119,6 +119,23 @@ void MultilinkPlant::build(std::vector<std::unique_ptr<ModalBasis>> bases) {
       const Quadrature gl = gauss_legendre(points, -1.0, 1.0);
       L.gl_x = gl.x;
       L.gl_w = gl.w;
+      // U_4 = ½∫EI w''²w'²: degree 4p − 6 for polynomial shapes, else 10 points per panel
+      const int cp = degree >= 0 ? std::max(1, (4 * degree - 5) / 2 + 1) : 10;
+      const Quadrature cq = gauss_legendre(cp, -1.0, 1.0);
+      const int nodes = static_cast<int>((L.panel_ends.size() - 1) * cq.x.size());
+      L.S1.resize(L.ne, nodes), L.S2.resize(L.ne, nodes), L.wEI.resize(nodes);
+      Eigen::MatrixXd phi(L.ne, 4);
+      int k = 0;
+      for (std::size_t p = 0; p + 1 < L.panel_ends.size(); ++p) {
+        const double a = L.panel_ends[p], b = L.panel_ends[p + 1], mid = 0.5 * (a + b), half = 0.5 * (b - a);
+        for (std::size_t j = 0; j < cq.x.size(); ++j, ++k) {
+          const double x = mid + half * cq.x[j];
+          L.basis->evaluate(x, phi);
+          L.S1.col(k) = phi.col(1);
+          L.S2.col(k) = phi.col(2);
+          L.wEI(k) = half * cq.w[j] * flexural_rigidity_at(spec, x);
+        }
+      }
     }
   }
   nq_ = off;
@@ -206,6 +223,11 @@ void MultilinkPlant::build(std::vector<std::unique_ptr<ModalBasis>> bases) {
   w.rhs.setZero(nq_);
   w.tmp.setZero(nq_);
   w.uj.setZero(n_);
+  {
+    Eigen::Index nodes = 0;
+    for (const Link& L : links_) nodes = std::max(nodes, L.wEI.size());
+    w.ka.setZero(nodes), w.kb.setZero(nodes);
+  }
   w.phi.clear();
   for (int i = 0; i < n_; ++i) w.phi.emplace_back(Eigen::MatrixXd::Zero(links_[i].ne, 4));
   w.gx.clear();
@@ -859,6 +881,8 @@ void MultilinkPlant::forward_dynamics_dense(const VecRef& q, const VecRef& qd, c
   w.rhs.noalias() += Bt_ * w.uj;
   w.rhs.noalias() -= D_ * qd;
   w.rhs.noalias() -= K_ * q;
+  if (stiff_)
+    for (int i = 0; i < n_; ++i) subtract_curvature_force(i, q.segment(links_[i].off, links_[i].ne), w.rhs.segment(links_[i].off, links_[i].ne));
   w.llt.compute(w.H);
   bool ok = w.llt.info() == Eigen::Success;
   if (ok) {  // LLT only fails on a non-positive pivot; a rounding-level one means singular too
@@ -893,6 +917,12 @@ void MultilinkPlant::inverse_dynamics(const VecRef& q, const VecRef& qd, const V
   w.rhs.noalias() += w.H * qdd;
   w.rhs.noalias() += D_ * qd;
   w.rhs.noalias() += K_ * q;
+  if (stiff_)
+    for (int i = 0; i < n_; ++i) {
+      w.t1.setZero();
+      subtract_curvature_force(i, q.segment(links_[i].off, links_[i].ne), w.t1.segment(links_[i].off, links_[i].ne));
+      w.rhs -= w.t1;
+    }
   coulomb_torques(qd, w.uj);
   w.rhs.noalias() -= Bt_ * w.uj;  // τ = Bᵀu
   w.uj = w.rhs.head(n_);
@@ -954,14 +984,60 @@ double MultilinkPlant::kinetic_energy(const VecRef& q, const VecRef& qd) const {
   return 0.5 * twice_t;
 }
 
+double MultilinkPlant::subtract_curvature_force(int link, const Eigen::Ref<const Eigen::VectorXd>& d,
+                                                Eigen::Ref<Eigen::VectorXd> f) const {
+  const Link& L = links_[link];
+  const Eigen::Index nodes = L.wEI.size();
+  auto a = ws_.ka.head(nodes), b = ws_.kb.head(nodes);
+  a.noalias() = L.S2.transpose() * d;  // w''
+  b.noalias() = L.S1.transpose() * d;  // w'
+  double u4 = 0.0;
+  for (Eigen::Index k = 0; k < nodes; ++k) {
+    const double ab = a(k) * b(k);
+    u4 += 0.5 * L.wEI(k) * ab * ab;
+    const double s2 = L.wEI(k) * ab * b(k), s1 = L.wEI(k) * ab * a(k);
+    a(k) = s2, b(k) = s1;
+  }
+  f.noalias() -= L.S2 * a;
+  f.noalias() -= L.S1 * b;
+  return u4;
+}
+
+void MultilinkPlant::nonlinear_elastic_force(const VecRef& q, VecOut f) const {
+  check_sizes(q);
+  f.setZero();
+  if (!stiff_) return;
+  for (int i = 0; i < n_; ++i) subtract_curvature_force(i, q.segment(links_[i].off, links_[i].ne), f.segment(links_[i].off, links_[i].ne));
+  f = -f;
+}
+
+void MultilinkPlant::nonlinear_elastic_jacobian(const VecRef& q, MatOut k) const {
+  check_sizes(q);
+  k.setZero();
+  if (!stiff_) return;
+  // ∂²U_4/∂δ² = ∫EI (w'²φ''φ''ᵀ + w''²φ'φ'ᵀ + 2w'w''(φ''φ'ᵀ + φ'φ''ᵀ))
+  for (const Link& L : links_) {
+    const auto d = q.segment(L.off, L.ne);
+    auto blk = k.block(L.off, L.off, L.ne, L.ne);
+    for (Eigen::Index j = 0; j < L.wEI.size(); ++j) {
+      const double a = L.S2.col(j).dot(d), b = L.S1.col(j).dot(d), w = L.wEI(j);
+      blk.noalias() += (w * b * b) * L.S2.col(j) * L.S2.col(j).transpose();
+      blk.noalias() += (w * a * a) * L.S1.col(j) * L.S1.col(j).transpose();
+      blk.noalias() += (2.0 * w * a * b) * (L.S2.col(j) * L.S1.col(j).transpose() + L.S1.col(j) * L.S2.col(j).transpose());
+    }
+  }
+}
+
 double MultilinkPlant::elastic_energy(const VecRef& q) const {
   check_sizes(q);
   double u = 0.0;
-  for (const Link& L : links_) {
+  for (int i = 0; i < n_; ++i) {
+    const Link& L = links_[i];
     const auto d = q.segment(L.off, L.ne);
     auto kd = ws_.tmp.segment(L.off, L.ne);
     kd.noalias() = K_.block(L.off, L.off, L.ne, L.ne) * d;
     u += 0.5 * d.dot(kd);
+    if (stiff_) u += subtract_curvature_force(i, d, ws_.t1.segment(L.off, L.ne));
   }
   return u;
 }

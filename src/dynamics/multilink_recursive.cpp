@@ -172,6 +172,7 @@ void MultilinkPlant::recursive_forward_dynamics(const VecRef& q, const VecRef& q
       tau.template segment<NE>(1, ne) = uj * phi0;
       tau.noalias() -= Map<const Matrix<double, K, K>>(L.D_nu.data(), 1 + ne, 1 + ne) * nud;
       tau.template segment<NE>(1, ne).noalias() -= Map<const MatE>(L.K_nu.data(), ne, ne) * d;
+      if (stiff_) subtract_curvature_force(i, d, tau.segment(1, ne));
     });
   }
 

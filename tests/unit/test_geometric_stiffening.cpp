@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <memory>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +22,7 @@
 #include "flexlink/modes/modal_integrals.hpp"
 #include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
+#include "support/paths.hpp"
 
 using namespace flexlink;
 
@@ -338,9 +342,15 @@ TEST(GeometricStiffening, ChristoffelAndNumericalLagrangian) {
         a(i) += h;
         b(i) -= h;
         dTdq(i) = (p.kinetic_energy(a, qd) - p.kinetic_energy(b, qd)) / (2 * h);
-        dUdq(i) = (p.potential_energy(a) - p.potential_energy(b)) / (2 * h);
+        Eigen::VectorXd a2 = q, b2 = q;  // fourth-order differences: U_4's large third derivative
+        a2(i) += 2 * h;
+        b2(i) -= 2 * h;
+        dUdq(i) = (8.0 * (p.potential_energy(a) - p.potential_energy(b)) - (p.potential_energy(a2) - p.potential_energy(b2))) / (12 * h);
       }
       p.gravity_vector(q, g);
+      Eigen::VectorXd f4(nq);  // the exact curvature's ∂U_4/∂q (stiffening): U = ½qᵀKq + U_4 + U_g
+      p.nonlinear_elastic_force(q, f4);
+      g += f4;
       const Eigen::VectorXd c_fd = Hdot_qd - dTdq, g_fd = dUdq - p.stiffness_matrix() * q;
       worst_cl = std::max(worst_cl, (c - c_fd).cwiseAbs().maxCoeff() / c_fd.cwiseAbs().maxCoeff());
       worst_gl = std::max(worst_gl, (g - g_fd).cwiseAbs().maxCoeff() / g_fd.cwiseAbs().maxCoeff());
@@ -535,6 +545,91 @@ TEST(GeometricStiffening, EnergyConservedInFreeMotion) {
   }
 }
 
+// ---- the exact curvature's quartic bending energy U_4 = ½∫EI w''²w'² --------------------------------------------
+
+namespace {
+
+// Two monomial shapes φ = (x/ℓ)², (x/ℓ)³ (clamped at the hub), so that U_4 has a closed form.
+class MonomialBasis final : public ModalBasis {
+ public:
+  explicit MonomialBasis(double l) : l_(l) {}
+  int size() const override { return 2; }
+  double length() const override { return l_; }
+  double omega(int j) const override { return 10.0 * (j + 1); }
+  int polynomial_degree() const override { return 3; }
+  void evaluate(double x, Eigen::Ref<Eigen::MatrixXd> out) const override {
+    const double s = x / l_;
+    out.setZero();
+    out.row(0) << s * s, 2 * s / l_, 2 / (l_ * l_), 0.0;
+    out.row(1) << s * s * s, 3 * s * s / l_, 6 * s / (l_ * l_), 6 / (l_ * l_ * l_);
+  }
+
+ private:
+  double l_;
+};
+
+// U_4 for w = a s² + b s³ (s = x/ℓ): ½EI/ℓ⁵ ∫₀¹ (2a + 6bs)²(2as + 3bs²)² ds, the polynomial expanded and integrated
+// term by term.
+double monomial_u4(double EI, double l, double a, double b) {
+  const std::vector<double> wpp = {2 * a, 6 * b}, wp = {0.0, 2 * a, 3 * b};  // ℓ²w'', ℓw' in powers of s
+  auto mul = [](const std::vector<double>& x, const std::vector<double>& y) {
+    std::vector<double> z(x.size() + y.size() - 1, 0.0);
+    for (std::size_t i = 0; i < x.size(); ++i)
+      for (std::size_t j = 0; j < y.size(); ++j) z[i + j] += x[i] * y[j];
+    return z;
+  };
+  const std::vector<double> poly = mul(mul(wpp, wpp), mul(wp, wp));
+  double integral = 0.0;
+  for (std::size_t k = 0; k < poly.size(); ++k) integral += poly[k] / (k + 1.0);
+  return 0.5 * EI * integral / std::pow(l, 5);
+}
+
+}  // namespace
+
+// The energy against its closed form, the force against the energy's differences, the tangent stiffness against
+// the force's differences; U_4 is quartic (U_4(2δ) = 16 U_4(δ)) and absent without stiffening.
+TEST(GeometricStiffening, CurvatureEnergyForceAndTangent) {
+  ArmSpec arm = test::deluca_panzer(2);
+  arm.geometric_stiffening = true;
+  const LinkSpec& L = arm.links[0];
+  std::vector<std::unique_ptr<ModalBasis>> bases;
+  bases.push_back(std::make_unique<MonomialBasis>(L.length));
+  const MultilinkPlant p(arm, std::move(bases));
+  Eigen::VectorXd q(3), f(3), fa(3), fb(3);
+  q << 0.3, 0.05, -0.02;
+  const Eigen::Vector2d d = q.tail(2);
+  const double u4 = p.elastic_energy(q) - 0.5 * d.dot(p.stiffness_matrix().bottomRightCorner(2, 2) * d);
+  const double exact = monomial_u4(L.flexural_rigidity, L.length, d(0), d(1));
+  EXPECT_NEAR(u4, exact, 1e-12 * exact);
+  figure("u4_vs_closed_form", std::abs(u4 - exact) / exact);
+  p.nonlinear_elastic_force(q, f);
+  EXPECT_EQ(f(0), 0.0);
+  Eigen::MatrixXd k(3, 3);
+  p.nonlinear_elastic_jacobian(q, k);
+  const double h = 1e-6;
+  for (int i = 1; i < 3; ++i) {
+    Eigen::Vector2d a = d, b = d;
+    a(i - 1) += h, b(i - 1) -= h;
+    const double fd = (monomial_u4(L.flexural_rigidity, L.length, a(0), a(1)) - monomial_u4(L.flexural_rigidity, L.length, b(0), b(1))) / (2 * h);
+    EXPECT_NEAR(f(i), fd, 1e-7 * f.cwiseAbs().maxCoeff()) << i;
+    Eigen::VectorXd qa = q, qb = q;
+    qa(i) += h, qb(i) -= h;
+    p.nonlinear_elastic_force(qa, fa);
+    p.nonlinear_elastic_force(qb, fb);
+    EXPECT_LT(((fa - fb) / (2 * h) - k.col(i)).cwiseAbs().maxCoeff(), 1e-7 * k.cwiseAbs().maxCoeff()) << i;
+  }
+  EXPECT_LT((k - k.transpose()).cwiseAbs().maxCoeff(), 1e-14 * k.cwiseAbs().maxCoeff());
+  Eigen::VectorXd q2 = q;
+  q2.tail(2) *= 2.0;
+  EXPECT_NEAR(p.elastic_energy(q2) - 0.5 * (2 * d).dot(p.stiffness_matrix().bottomRightCorner(2, 2) * (2 * d)), 16 * u4, 1e-12 * u4);
+  arm.geometric_stiffening = false;
+  std::vector<std::unique_ptr<ModalBasis>> b2;
+  b2.push_back(std::make_unique<MonomialBasis>(L.length));
+  const MultilinkPlant flat(arm, std::move(b2));
+  flat.nonlinear_elastic_force(q, f);
+  EXPECT_EQ(f.cwiseAbs().maxCoeff(), 0.0);
+}
+
 // ---- the independent reference ------------------------------------------------------------------------------
 
 namespace {
@@ -547,7 +642,8 @@ namespace {
 // quadrature point by a 3-point rule on [x_e, x] (exact: their integrands are quartics). Mass matrix and
 // velocity-product forces from the point Jacobians and accelerations: M = Σ w ρ JᵀJ, b = Σ w ρ Jᵀ a_vp, with
 // J = ∂(Rᵀp)/∂q and a_vp = −θ̇²s + 2θ̇Sṡ + (−∫₀ˣẇ'², 0) in the link frame (s = (x + u, w)). Elastic energy
-// ½eᵀK_e e with the textbook element stiffness EI/h³[12 6h −12 6h; …].
+// ½eᵀK_e e with the textbook element stiffness EI/h³[12 6h −12 6h; …] and, with the full kinematics, the exact
+// curvature's U_4 = ½∫EI w''²w'² (5-point Gauss per element, exact for its degree 6).
 class HermiteBeamReference {
  public:
   enum Kinematics {
@@ -556,7 +652,7 @@ class HermiteBeamReference {
     Linear,       // diagnostic: u ≡ 0 (the small-deflection model)
   };
   HermiteBeamReference(double length, double rho, double EI, double J0, double Mp, int elements, Kinematics kin = Full)
-      : l_(length), rho_(rho), J0_(J0), Mp_(Mp), N_(elements), h_(length / elements), nq_(1 + 2 * elements), kin_(kin) {
+      : l_(length), rho_(rho), EI_(EI), J0_(J0), Mp_(Mp), N_(elements), h_(length / elements), nq_(1 + 2 * elements), kin_(kin) {
     K_ = Eigen::MatrixXd::Zero(nq_, nq_);
     const double h = h_;
     Eigen::Matrix4d ke;
@@ -676,6 +772,7 @@ class HermiteBeamReference {
   void dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double tau, Eigen::VectorXd& qdd) {
     assemble(q, qd);
     Eigen::VectorXd rhs = -b_ - K_ * q;
+    if (kin_ == Full) rhs -= curvature_force(q);
     rhs(0) += tau;
     llt_.compute(M_);
     qdd = llt_.solve(rhs);
@@ -684,7 +781,33 @@ class HermiteBeamReference {
     assemble(q, qd);
     return 0.5 * qd.dot(M_ * qd);
   }
-  double potential_energy(const Eigen::VectorXd& q) const { return 0.5 * q.dot(K_ * q); }
+  double potential_energy(const Eigen::VectorXd& q) const {
+    double u4 = 0.0;
+    if (kin_ == Full) curvature_force(q, &u4);
+    return 0.5 * q.dot(K_ * q) + u4;
+  }
+  //! ∂U_4/∂q, U_4 = ½∫EI w''²w'² (and U_4 itself into *energy).
+  Eigen::VectorXd curvature_force(const Eigen::VectorXd& q, double* energy = nullptr) const {
+    Eigen::VectorXd f = Eigen::VectorXd::Zero(nq_);
+    double u = 0.0;
+    for (int e = 0; e < N_; ++e) {
+      Eigen::Vector4d a;
+      for (int k = 0; k < 4; ++k) a(k) = dof(e, k) >= 0 ? q(dof(e, k)) : 0.0;
+      for (int g = 0; g < 5; ++g) {
+        const double xi = gx_[g], wt = gw_[g] * h_ * EI_;
+        Eigen::Vector4d N, dN, ddN;
+        shapes(xi, N, dN);
+        ddN << (-6 + 12 * xi) / (h_ * h_), (-4 + 6 * xi) / h_, (6 - 12 * xi) / (h_ * h_), (-2 + 6 * xi) / h_;
+        const double wp = dN.dot(a), wpp = ddN.dot(a);
+        u += 0.5 * wt * wpp * wpp * wp * wp;
+        const Eigen::Vector4d grad = wt * (wpp * wp * wp * ddN + wpp * wpp * wp * dN);
+        for (int k = 0; k < 4; ++k)
+          if (dof(e, k) >= 0) f(dof(e, k)) += grad(k);
+      }
+    }
+    if (energy) *energy = u;
+    return f;
+  }
   const Eigen::MatrixXd& mass() const { return M_; }
   const Eigen::VectorXd& bias() const { return b_; }
 
@@ -699,7 +822,7 @@ class HermiteBeamReference {
     N << 1 - 3 * x2 + 2 * x3, h * (xi - 2 * x2 + x3), 3 * x2 - 2 * x3, h * (-x2 + x3);
     dN << (-6 * xi + 6 * x2) / h, 1 - 4 * xi + 3 * x2, (6 * xi - 6 * x2) / h, -2 * xi + 3 * x2;
   }
-  double l_, rho_, J0_, Mp_;
+  double l_, rho_, EI_, J0_, Mp_;
   int N_;
   double h_;
   int nq_;
@@ -841,9 +964,10 @@ TEST(GeometricStiffening, HermiteReferenceIsConsistent) {
 // 2.8/ω_max, ω_max ≈ 3.7e4 rad/s; its energy drift once the input stops is < 1e-6), and the same reference
 // with u ≡ 0, which must reproduce the library's small-deflection model (0.5 %: the comparison itself is
 // sound). Library: 3, 4 and 5 unconstrained modes through flexlink::simulate (Adams, rtol 1e-10, 10 kHz
-// output). The peak tip deflection |w(ℓ)| (about 12 % of ℓ) of the stiffened model with 4 and 5 modes
-// matches the reference's within 1 % and its whole history within 2 % of the peak (measured: 0.2 % and
-// 1e-5 for the peak); 3 modes are not enough for the nonlinear terms (2.4 %, guarded at 3 %: the error
+// output). Both carry the exact curvature's U_4 (a check of its modal implementation against elements, not of
+// the physics: AgainstTheGeometricallyExactBeam is that). The peak tip deflection |w(ℓ)| (about 12 % of ℓ) of the
+// stiffened model with 4 and 5 modes matches the reference's within 1 % and its whole history within 2 % of the
+// peak (measured: 0.15 % and 0.03 % for the peak); 3 modes are not enough for the nonlinear terms (2.2 %, guarded at 3 %: the error
 // falls monotonically with the modes, while the small-deflection model is converged at 3 modes). The
 // small-deflection model's peak differs by more than 2 % (13-14 %) and its history by more than 30 % of
 // the peak. (OneLinkPlant's fully linear (6.47), without the α̇²δᵀϱδ softening, lands at about 1 %: the
@@ -914,5 +1038,109 @@ TEST(GeometricStiffening, DeLucaPanzerBangBangAgainstNonlinearReference) {
     }
     figure("peak_tip_onelink_linear_m", peak_abs(tip));
     figure("onelink_linear_vs_reference", std::abs(peak_abs(tip) - peak_ref) / peak_ref);
+  }
+}
+
+// ---- against the geometrically exact beam (issue #15) -----------------------------------------------------------
+
+namespace {
+
+// w_tip of tests/reference/geometrically-exact/FILE (1 ms grid from 0).
+std::vector<double> exact_tip(const std::string& file) {
+  std::ifstream in(test::source_dir() + "/tests/reference/geometrically-exact/" + file);
+  std::string line;
+  std::getline(in, line);  // t,theta_hub,w_tip
+  std::vector<double> w;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string t, th, wt;
+    std::getline(row, t, ',');
+    std::getline(row, th, ',');
+    std::getline(row, wt, ',');
+    w.push_back(std::stod(wt));
+  }
+  return w;
+}
+
+// The library's w(ℓ) (the tip normal to the hub frame: the constrained basis is clamped there) under the
+// bang-bang × scale, at 1 kHz: make_plant's model (OneLinkPlant, small deflection) or MultilinkPlant stiffened.
+std::vector<double> model_tip(int modes, bool stiffening, double scale, double duration) {
+  ArmSpec arm = test::deluca_panzer(modes, BasisKind::Constrained);
+  arm.geometric_stiffening = stiffening;
+  const std::unique_ptr<Plant> plant = stiffening ? std::make_unique<MultilinkPlant>(arm) : make_plant(arm);
+  Scenario s;
+  s.arm = arm;
+  s.input.kind = InputKind::Function;
+  s.input.function = [scale](double t, Eigen::Ref<Eigen::VectorXd> u) { u(0) = scale * bang_bang(t); };
+  s.input.function_breakpoints = {1.0, 2.0};
+  s.simulate.duration = duration;
+  s.simulate.rtol = 1e-9;
+  s.simulate.atol = 1e-12;
+  s.simulate.output_rate = 1000.0;
+  const SimulationResult r = simulate(*plant, s);
+  const MultilinkPlant shapes(test::deluca_panzer(modes, BasisKind::Constrained));
+  std::vector<double> tip(r.table.column("t").size(), 0.0);
+  for (int k = 0; k < modes; ++k) {
+    const auto& d = r.table.column("delta1_" + std::to_string(k + 1));
+    for (std::size_t i = 0; i < tip.size(); ++i) tip[i] += shapes.integrals(0).phi_tip(k) * d[i];
+  }
+  return tip;
+}
+
+double max_error(const std::vector<double>& a, const std::vector<double>& b, std::size_t from, std::size_t to) {
+  double e = 0.0;
+  for (std::size_t i = from; i < to && i < a.size() && i < b.size(); ++i) e = std::max(e, std::abs(a[i] - b[i]));
+  return e;
+}
+
+double max_abs(const std::vector<double>& a, std::size_t from, std::size_t to) {
+  double e = 0.0;
+  for (std::size_t i = from; i < to && i < a.size(); ++i) e = std::max(e, std::abs(a[i]));
+  return e;
+}
+
+}  // namespace
+
+// The De Luca-Panzer arm (constrained basis) under the rigid bang-bang ±0.6274 N m against the geometrically exact
+// beam of tests/reference/geometrically-exact (Exudyn ANCF, 64 elements; its own accuracy 2.4e-4 of the peak from
+// the mesh, 1.1 % against a Reissner beam). Max |w_tip − w_ref| over 3 s / the reference's peak, 10 modes (6 leave
+// 0.6 %, the linear regime's modal truncation): stiffened ≤ 1 % at full torque (measured 0.22 %) and ≤ 0.1 % at
+// 1/10 (0.077 %), where the small-deflection model is 4.8 % and 0.12 %. The nonlinear correction at 1/10 torque,
+// w(0.1) − 10 w(0.01) (the linear part cancels; its own cubic part is 1 % of it), within 20 % of the reference's in
+// every 0.25 s window up to 1 s (measured ≤ 0.4 %; before the exact curvature's U_4 it was 4.5-5.7 times too large).
+TEST(GeometricStiffening, AgainstTheGeometricallyExactBeam) {
+  const int modes = 10;
+  const std::vector<double> ref_full = exact_tip("bang_bang_full.csv"), ref_tenth = exact_tip("bang_bang_tenth.csv"),
+                            ref_hundredth = exact_tip("bang_bang_hundredth.csv");
+  ASSERT_EQ(ref_full.size(), 3001u);
+  const std::size_t n = 3001;
+  const double peak_full = max_abs(ref_full, 0, n), peak_tenth = max_abs(ref_tenth, 0, n);
+  EXPECT_NEAR(peak_full, 0.08479, 5e-5);  // the data read right (its README: 84.82 mm, between the 1 ms samples)
+  const double stiff_full = max_error(model_tip(modes, true, 1.0, 3.0), ref_full, 0, n) / peak_full;
+  const double lin_full = max_error(model_tip(modes, false, 1.0, 3.0), ref_full, 0, n) / peak_full;
+  const std::vector<double> tenth = model_tip(modes, true, 0.1, 3.0);
+  const double stiff_tenth = max_error(tenth, ref_tenth, 0, n) / peak_tenth;
+  const double lin_tenth = max_error(model_tip(modes, false, 0.1, 3.0), ref_tenth, 0, n) / peak_tenth;
+  figure("exact_beam_full_stiffened", stiff_full);
+  figure("exact_beam_full_small_deflection", lin_full);
+  figure("exact_beam_tenth_stiffened", stiff_tenth);
+  figure("exact_beam_tenth_small_deflection", lin_tenth);
+  EXPECT_LT(stiff_full, 0.01);
+  EXPECT_LT(stiff_tenth, 0.001);
+  EXPECT_LT(stiff_full, lin_full);    // more accurate than the small-deflection model at every level
+  EXPECT_LT(stiff_tenth, lin_tenth);
+  EXPECT_GT(lin_full, 0.04);          // the small-deflection model's 4.8 % is what the stiffening removes
+  // the nonlinear correction at 1/10 torque, window by window
+  const std::vector<double> hundredth = model_tip(modes, true, 0.01, 1.0);
+  std::vector<double> corr_model(1001), corr_ref(1001);
+  for (std::size_t i = 0; i <= 1000; ++i) {
+    corr_model[i] = tenth[i] - 10.0 * hundredth[i];
+    corr_ref[i] = ref_tenth[i] - 10.0 * ref_hundredth[i];
+  }
+  for (int k = 0; k < 4; ++k) {
+    const std::size_t from = 250 * k, to = 250 * (k + 1);
+    const double ratio = max_error(corr_model, corr_ref, from, to) / max_abs(corr_ref, from, to);
+    figure("exact_beam_correction_window_" + std::to_string(k), ratio);
+    EXPECT_LT(ratio, 0.2) << "window " << k;
   }
 }

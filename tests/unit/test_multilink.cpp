@@ -770,6 +770,9 @@ TEST(Multilink, PropertySixFourApproximationsAreLagrangian) {
         dUdq(i) = (p.potential_energy(a) - p.potential_energy(b)) / (2 * h);
       }
       p.gravity_vector(q, g);
+      Eigen::VectorXd f4(nq);  // the exact curvature's ∂U_4/∂q (stiffening): U = ½qᵀKq + U_4 + U_g
+      p.nonlinear_elastic_force(q, f4);
+      g += f4;
       const Eigen::VectorXd c_fd = Hdot_qd - dTdq, g_fd = dUdq - p.stiffness_matrix() * q;
       const double c_scale = std::max(c_fd.cwiseAbs().maxCoeff(), p.kinetic_energy(q, qd));
       worst_cl = std::max(worst_cl, (c - c_fd).cwiseAbs().maxCoeff() / c_scale);

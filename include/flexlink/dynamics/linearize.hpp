@@ -41,7 +41,7 @@ struct Linearization {
   Eigen::VectorXd q_d;  //!< the equilibrium configuration (dofs)
   Eigen::VectorXd u_d;  //!< the joint torques holding it, u_d = g_θ(q_d) (6.99) (joints)
   Eigen::MatrixXd H;    //!< H(q_d)
-  Eigen::MatrixXd K;    //!< K + ∂g/∂q(q_d), the stiffness of (6.99) with gravity
+  Eigen::MatrixXd K;    //!< K + ∂g/∂q(q_d), the stiffness of (6.99) with gravity (+ ∂²U_4/∂q² with geometric stiffening)
   Eigen::MatrixXd D;    //!< D̄: damping, joint viscous friction and the Coulomb slope at rest
   Eigen::MatrixXd Bt;   //!< Bᵀ (dofs × joints)
   //! ẋ = A x + B Δu with x = (Δq, Δq̇): A = [0 I; −H⁻¹K −H⁻¹D], B = [0; H⁻¹Bᵀ].

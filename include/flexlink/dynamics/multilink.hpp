@@ -37,7 +37,13 @@
 ///   C = ϱ + ∫ρ(Gδ)(Gδ)ᵀ,
 /// from the constant integrals G(ℓ), G_ρ = ∫ρG, G_x = ∫ρxG (ModalIntegrals) and the tensors ∫ρφ⊗G, ∫ρG⊗G
 /// (ForeshorteningIntegrals; O(n_e⁴) per link and evaluation, only with stiffening); U_g uses σ_i and the
-/// r_i above, U_e = ½δᵀKδ is unchanged (no axial strain energy). The flexible equations so gain, to leading
+/// r_i above. The bending energy is ½∫EI κ² with the centreline's exact curvature to the same order:
+/// for (x + u, w) with u' = −½w'², κ = w''(1 + ½w'²) + O(w⁵) (as the inextensible elastica's w''/√(1 − w'²)), so
+///   U_e = ½δᵀKδ + U_4,   U_4 = ½∫EI w''²w'² dx   (derived here; no axial strain energy),
+/// both T and U complete to fourth order in the deflection (cubic terms in the equations of motion). U_4 is
+/// the hardening that balances the foreshortening's inertial softening at large deflection: without it the
+/// model's nonlinear correction was 5.5 times the geometrically exact beam's (README "Large motions").
+/// Quadrature on fixed nodes, O(n_e × nodes) per link (nonlinear_elastic_force()). The flexible equations so gain, to leading
 /// order, the centrifugal stiffening α̇²(G_x − ϱ)δ + m_tip α̇²ℓG(ℓ)δ (net of the softening already in
 /// (6.64)), the axial-load term −a_x G_ρδ (a_x the acceleration of r_i, gravity counted as −g_0, along the
 /// link: softening under compression — a link standing up, or its base accelerating towards its tip —,
@@ -164,6 +170,10 @@ class MultilinkPlant final : public Plant {
   //! U_g = −Σ_i g_0ᵀR(α_i)h_i(δ_i), h_i = m_i⁺(ℓ_i + u_i(ℓ_i), w_i(ℓ_i))ᵀ + (m_i r_i + ∫ρu_i, μ_iᵀδ_i)ᵀ with
   //! m_i⁺ the mass beyond link i (hubs, links, payload) and α_i = a_iᵀq. Does not allocate.
   void gravity_jacobian(const VecRef& q, MatOut dg) const;
+  //! ∂U_4/∂q (nq; 0 on the joint rows, and everywhere without geometric stiffening): the elastic force beyond Kq.
+  void nonlinear_elastic_force(const VecRef& q, VecOut f) const;
+  //! ∂²U_4/∂q² (nq × nq, symmetric): its tangent stiffness, for linearising about a deflected equilibrium.
+  void nonlinear_elastic_jacobian(const VecRef& q, MatOut k) const;
   //! K: block diagonal, link i's block k_i of (6.79) on its δ_i, zero on θ (6.76).
   const Eigen::MatrixXd& stiffness_matrix() const { return K_; }
   //! D: 2ζ_jω_j on each modal coordinate plus the joint viscous friction b_j Bᵀ_j B_j.
@@ -208,6 +218,9 @@ class MultilinkPlant final : public Plant {
     std::vector<double> panel_ends, gl_x, gl_w;  // quadrature of G(x)δ on [0, x]: panels, rule on [−1, 1]
     Eigen::MatrixXd D_nu;      // (1 + n_e)²: D on (θ_i, δ_i) (D couples nothing else)
     Eigen::MatrixXd K_nu;      // n_e²: K on δ_i
+    // U_4 = ½∫EI w''²w'² (stiffening) by quadrature: φ', φ'' at its nodes, and its weights × EI
+    Eigen::MatrixXd S1, S2;    // n_e × nodes
+    Eigen::VectorXd wEI;       // nodes
   };
   ArmSpec arm_;
   int n_ = 0, nq_ = 0, ne_max_ = 0;
@@ -238,6 +251,7 @@ class MultilinkPlant final : public Plant {
     Eigen::MatrixXd H, dH, Z;      // nq × nq
     Eigen::LLT<Eigen::MatrixXd> llt;
     Eigen::VectorXd rhs, tmp, uj;  // nq, nq, n
+    Eigen::VectorXd ka, kb;        // w'', w' at the curvature nodes (largest link)
     std::vector<Eigen::MatrixXd> phi;  // per link ne × 4 (shape evaluation at an arbitrary x)
     std::vector<Eigen::VectorXd> gx;   // per link G_i(x)δ_i at an arbitrary x
     //! Per link, stiffening: the δ-dependent parts of the relative kinetic energy ½(α̇²A + 2α̇bᵀδ̇ + δ̇ᵀCδ̇):
@@ -294,6 +308,9 @@ class MultilinkPlant final : public Plant {
   void add_approximate_coriolis(const VecRef& qd, VecOut out) const;
   //! G_i(x)δ_i into ws_.gx[link] and u_i(x) returned (stiffening; pose() not needed).
   double foreshortening(int link, double x, const VecRef& q) const;
+  //! f −= ∂U_4/∂δ_i for link i (stiffening with exact curvature; f the link's δ segment); returns U_4.
+  //! f −= ∂U_4/∂δ_i of link i (f its δ segment); returns U_4 of the link. Stiffening only.
+  double subtract_curvature_force(int link, const Eigen::Ref<const Eigen::VectorXd>& d, Eigen::Ref<Eigen::VectorXd> f) const;
   //! After jacobians(): Σ∫dm J_pᵀ p̈_0 with p̈_0 the point accelerations at q̈ = 0 for a base accelerating by
   //! a0: c(q, q̇) when a0 = 0, + g(q) when a0 = −g_0; `velocity` false takes q̇ = 0 (qd unused).
   void bias_forces(const VecRef& qd, bool velocity, const Eigen::Vector2d& a0, VecOut out) const;

@@ -140,9 +140,11 @@ struct ArmSpec {
   //! Geometric stiffening (beyond Assumption 6.3), MultilinkPlant only: each link keeps the second-order
   //! axial foreshortening u_i(x) = −½∫₀ˣ w_i'² dξ, so its point x sits at (x + u_i(x), w_i(x)) in the link
   //! frame and so does the next joint r_{i+1} (x = ℓ_i). Kinetic and gravitational energy are exact for
-  //! this kinematics (terms up to fourth order in δ), the elastic energy stays ½δᵀKδ: centrifugal
-  //! stiffening (and its softening counterpart under compression or gravity along a link) then appears in
-  //! H, c and g as functions of the rates and accelerations. Costs O(n_e⁴) per link and evaluation.
+  //! this kinematics (terms up to fourth order in δ), and the elastic energy has the centreline's exact
+  //! curvature to the same order, ½δᵀKδ + ½∫EI w''²w'²: centrifugal stiffening (and its softening
+  //! counterpart under compression or gravity along a link) then appears in H, c and g as functions of the
+  //! rates and accelerations, the large-deflection hardening in the elastic force. Within 0.22 % of a
+  //! geometrically exact beam at a 12 % tip swing (README "Large motions"). Costs O(n_e⁴) per link and evaluation.
   //! Off (the default): the small-deflection model (6.55)-(6.57), equal to OneLinkPlant for one link.
   //! make_plant() builds a OneLinkPlant for a one-link arm, which ignores this flag: build a
   //! MultilinkPlant directly.
