@@ -340,6 +340,7 @@ TruthPlant::TruthPlant(const ArmSpec& arm, const TruthEffects& fx, const TruthOp
         if (dof(e, a) >= 0 && dof(e, b) >= 0) K_(dof(e, a), dof(e, b)) += ke(a, b);
   }
   M_.resize(nq_, nq_);
+  f4_.resize(nq_);
   hv_.resize(nq_);
   gb_.resize(nq_);
   rhs_.resize(nq_);
@@ -576,6 +577,11 @@ void TruthPlant::accelerations(const Eigen::Ref<const Eigen::VectorXd>& q, const
   rhs_(0) += tau;
   rhs_.tail(na).noalias() -= K_.bottomRightCorner(na, na) * q.tail(na);
   rhs_.tail(na).noalias() -= D_.bottomRightCorner(na, na) * qd.tail(na);
+  if (foreshortening_) {
+    f4_.setZero();
+    add_curvature_force(q, f4_);
+    rhs_ -= f4_;
+  }
   llt_.compute(M_);
   if (llt_.info() != Eigen::Success) throw SolverError("truth plant: mass matrix not positive definite", 0.0);
   qdd = llt_.solve(rhs_);
@@ -589,7 +595,32 @@ double TruthPlant::kinetic_energy(const Eigen::VectorXd& q, const Eigen::VectorX
 double TruthPlant::potential_energy(const Eigen::VectorXd& q) const {
   const double Ug = assemble(q, Eigen::VectorXd::Zero(nq_), false);
   const int na = nq_ - 1;
-  return Ug + 0.5 * q.tail(na).dot(K_.bottomRightCorner(na, na) * q.tail(na));
+  double U4 = 0.0;
+  if (foreshortening_) {
+    f4_.setZero();
+    U4 = add_curvature_force(q, f4_);
+  }
+  return Ug + U4 + 0.5 * q.tail(na).dot(K_.bottomRightCorner(na, na) * q.tail(na));
+}
+
+double TruthPlant::add_curvature_force(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> f) const {
+  static constexpr double kG5x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+  static constexpr double kG5w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                                     0.2369268850561891};
+  double u = 0.0;
+  Eigen::Vector4d N, dN, ddN, a;
+  for (int e = 0; e < n_el_; ++e) {
+    for (int k = 0; k < 4; ++k) a(k) = dof(e, k) >= 0 ? q(dof(e, k)) : 0.0;
+    for (int g = 0; g < 5; ++g) {
+      hermite(e, 0.5 * (1.0 + kG5x[g]), N, dN, ddN);
+      const double wt = 0.5 * kG5w[g] * h_[e] * ei_[e], wp = dN.dot(a), wpp = ddN.dot(a);
+      u += 0.5 * wt * wpp * wpp * wp * wp;
+      const double c2 = wt * wpp * wp * wp, c1 = wt * wpp * wpp * wp;
+      for (int k = 0; k < 4; ++k)
+        if (dof(e, k) >= 0) f(dof(e, k)) += c2 * ddN(k) + c1 * dN(k);
+    }
+  }
+  return u;
 }
 
 double TruthPlant::deflection(double x, const Eigen::Ref<const Eigen::VectorXd>& q, int derivative) const {

@@ -171,6 +171,7 @@ TwoLinkTruthPlant::TwoLinkTruthPlant(const ArmSpec& arm, const TruthEffects& fx,
   M_.setZero(nq_, nq_);
   h_.setZero(nq_);
   rhs_.setZero(nq_);
+  f4_.setZero(nq_);
   z2_.setZero(L_[1].n);
   RC_.setZero(2, L_[1].n);
   Y_.setZero(L_[1].n, 2);
@@ -392,6 +393,12 @@ void TwoLinkTruthPlant::accelerations(const Eigen::Ref<const Eigen::VectorXd>& q
     rhs_.segment(b, na).noalias() -= K_.block(b, b, na, na) * q.segment(b, na);
     rhs_.segment(b, na).noalias() -= D_.block(b, b, na, na) * qd.segment(b, na);
   }
+  if (foreshortening_) {  // the exact curvature's U_4
+    f4_.setZero();
+    add_curvature_force(L_[0], q.head(n1), f4_.head(n1));
+    add_curvature_force(L_[1], q.tail(n2), f4_.tail(n2));
+    rhs_ -= f4_;
+  }
   rhs_(0) -= tau(1);
   rhs_(n1 - 1) -= tau(1);
   rhs_ -= h_;
@@ -437,7 +444,42 @@ double TwoLinkTruthPlant::kinetic_energy(const Eigen::VectorXd& q, const Eigen::
 
 double TwoLinkTruthPlant::potential_energy(const Eigen::VectorXd& q) const {
   const double Ug = assemble(q, Eigen::VectorXd::Zero(nq_), g_, false);
-  return Ug + 0.5 * q.dot(K_ * q);
+  double U4 = 0.0;
+  if (foreshortening_) {
+    f4_.setZero();
+    U4 = add_curvature_force(L_[0], q.head(n1_), f4_.head(n1_)) + add_curvature_force(L_[1], q.tail(nq_ - n1_), f4_.tail(nq_ - n1_));
+  }
+  return Ug + U4 + 0.5 * q.dot(K_ * q);
+}
+
+Eigen::VectorXd TwoLinkTruthPlant::curvature_forces(const Eigen::VectorXd& q) const {
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(nq_);
+  if (foreshortening_) {
+    add_curvature_force(L_[0], q.head(n1_), f.head(n1_));
+    add_curvature_force(L_[1], q.tail(nq_ - n1_), f.tail(nq_ - n1_));
+  }
+  return f;
+}
+
+double TwoLinkTruthPlant::add_curvature_force(const Link& L, const Eigen::Ref<const Eigen::VectorXd>& a,
+                                              Eigen::Ref<Eigen::VectorXd> f) const {
+  static constexpr double kG5x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
+  static constexpr double kG5w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+                                     0.2369268850561891};
+  double u = 0.0;
+  Eigen::Vector4d N, dN, ddN, ae;
+  for (int e = 0; e < L.n_el; ++e) {
+    for (int k = 0; k < 4; ++k) ae(k) = dof(e, k) >= 0 ? a(dof(e, k)) : 0.0;
+    for (int g = 0; g < 5; ++g) {
+      hermite(L, e, 0.5 * (1.0 + kG5x[g]), N, dN, ddN);
+      const double wt = 0.5 * kG5w[g] * L.h[e] * L.ei[e], wp = dN.dot(ae), wpp = ddN.dot(ae);
+      u += 0.5 * wt * wpp * wpp * wp * wp;
+      const double c2 = wt * wpp * wp * wp, c1 = wt * wpp * wpp * wp;
+      for (int k = 0; k < 4; ++k)
+        if (dof(e, k) >= 0) f(dof(e, k)) += c2 * ddN(k) + c1 * dN(k);
+    }
+  }
+  return u;
 }
 
 // ---- damping and frequencies ----------------------------------------------------------------------------------

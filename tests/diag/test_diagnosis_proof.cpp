@@ -5,6 +5,8 @@
 // the verdict "nothing missing".
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <cmath>
 #include <string>
 
@@ -50,6 +52,8 @@ TEST_P(Proof, NamesAndFitsTheConcealedEffect) {
       for (std::size_t k = 0; k < top.effects[e].params.size(); ++k)
         if (top.effects[e].params[k].name == t.parameter) {
           EXPECT_NEAR(top.values[e][k], t.value, 0.25 * std::abs(t.value)) << c.recording << " " << t.effect << "." << t.parameter;
+          std::printf("  [fitted] %s %s.%s = %.4g (truth %.4g)\n", c.recording, t.effect.c_str(), t.parameter.c_str(),
+                      top.values[e][k], t.value);
         }
     }
     EXPECT_TRUE(found) << c.recording << ": expected " << t.effect << ", got " << d.verdict;

@@ -10,8 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <sstream>
 #include <memory>
 #include <random>
 #include <string>
@@ -22,6 +20,7 @@
 #include "flexlink/modes/modal_integrals.hpp"
 #include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
+#include "support/geometrically_exact.hpp"
 #include "support/paths.hpp"
 
 using namespace flexlink;
@@ -1045,23 +1044,6 @@ TEST(GeometricStiffening, DeLucaPanzerBangBangAgainstNonlinearReference) {
 
 namespace {
 
-// w_tip of tests/reference/geometrically-exact/FILE (1 ms grid from 0).
-std::vector<double> exact_tip(const std::string& file) {
-  std::ifstream in(test::source_dir() + "/tests/reference/geometrically-exact/" + file);
-  std::string line;
-  std::getline(in, line);  // t,theta_hub,w_tip
-  std::vector<double> w;
-  while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string t, th, wt;
-    std::getline(row, t, ',');
-    std::getline(row, th, ',');
-    std::getline(row, wt, ',');
-    w.push_back(std::stod(wt));
-  }
-  return w;
-}
-
 // The library's w(ℓ) (the tip normal to the hub frame: the constrained basis is clamped there) under the
 // bang-bang × scale, at 1 kHz: make_plant's model (OneLinkPlant, small deflection) or MultilinkPlant stiffened.
 std::vector<double> model_tip(int modes, bool stiffening, double scale, double duration) {
@@ -1110,8 +1092,8 @@ double max_abs(const std::vector<double>& a, std::size_t from, std::size_t to) {
 // every 0.25 s window up to 1 s (measured ≤ 0.4 %; before the exact curvature's U_4 it was 4.5-5.7 times too large).
 TEST(GeometricStiffening, AgainstTheGeometricallyExactBeam) {
   const int modes = 10;
-  const std::vector<double> ref_full = exact_tip("bang_bang_full.csv"), ref_tenth = exact_tip("bang_bang_tenth.csv"),
-                            ref_hundredth = exact_tip("bang_bang_hundredth.csv");
+  const std::vector<double> ref_full = test::exact_beam_tip("bang_bang_full.csv"), ref_tenth = test::exact_beam_tip("bang_bang_tenth.csv"),
+                            ref_hundredth = test::exact_beam_tip("bang_bang_hundredth.csv");
   ASSERT_EQ(ref_full.size(), 3001u);
   const std::size_t n = 3001;
   const double peak_full = max_abs(ref_full, 0, n), peak_tenth = max_abs(ref_tenth, 0, n);

@@ -19,6 +19,7 @@
 #include "flexlink/modes/make_basis.hpp"
 #include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
+#include "support/geometrically_exact.hpp"
 
 using namespace flexlink;
 
@@ -544,28 +545,35 @@ TEST(TruthPlant, SmallMotionAgreesWithLinearModalModel) {
 }
 
 // The fast slew of test_geometric_stiffening (±0.6274 N m bang-bang switching at 1 s and 2 s, 3 s, the De
-// Luca-Panzer arm): the peak tip deflection within 1 % of its independent nonlinear RK4 reference (20
-// elements, 6.25e-5 s: 0.0847477 m, the figure peak_tip_reference_m of that test), and clearly below the
-// small-deflection truth's (foreshortening off: centrifugal stiffening matters here).
-TEST(TruthPlant, FastSlewMatchesNonlinearReference) {
-  constexpr double kReferencePeak = 0.0847477;  // peak_tip_reference_m of test_geometric_stiffening
+// Luca-Panzer arm, 24 elements) against the geometrically exact beam (tests/reference/geometrically-exact):
+// max |w_tip − w_ref| over 3 s within 0.5 % of its peak (issue #15's check for the truth plant; without the
+// exact curvature's U_4 the truth was 10 % off, like the library), and the small-deflection truth (foreshortening
+// off) clearly worse.
+TEST(TruthPlant, FastSlewMatchesTheGeometricallyExactBeam) {
+  const std::vector<double> ref = test::exact_beam_tip("bang_bang_full.csv");
+  ASSERT_EQ(ref.size(), 3001u);
   Scenario s = dp_scenario();
   s.input = {};
   s.input.kind = InputKind::Function;
   s.input.function = [](double t, Eigen::Ref<Eigen::VectorXd> u) { u(0) = t < 1.0 ? 0.6274 : (t < 2.0 ? -0.6274 : 0.0); };
   s.simulate.duration = 3.0;
+  auto history_error = [&](const std::vector<double>& w) {
+    double e = 0.0, peak = 0.0;
+    for (std::size_t i = 0; i < ref.size() && i < w.size(); ++i) e = std::max(e, std::abs(w[i] - ref[i]));
+    for (double r : ref) peak = std::max(peak, std::abs(r));
+    return e / peak;
+  };
   const auto t0 = std::chrono::steady_clock::now();
-  const TruthRecording r = record_truth(s, {}, options(24, 1e-7));
+  const TruthRecording r = record_truth(s, {}, options(24, 1e-8));
   figure("slew_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  const double peak = peak_abs(col(r, "tip_deflection", true));
-  TruthOptions lin = options(12, 1e-6);  // the 13 % difference does not need the fine mesh
+  const double err = history_error(col(r, "tip_deflection", true));
+  TruthOptions lin = options(12, 1e-6);  // the several-% difference does not need the fine mesh
   lin.foreshortening = false;
-  const double peak_lin = peak_abs(col(record_truth(s, {}, lin), "tip_deflection", true));
-  EXPECT_NEAR(peak, kReferencePeak, 0.01 * kReferencePeak);
-  EXPECT_GT(std::abs(peak_lin - peak), 0.02 * peak);
-  figure("slew_peak_tip_m", peak);
-  figure("slew_peak_tip_small_deflection_m", peak_lin);
-  figure("slew_vs_reference", peak / kReferencePeak - 1.0);
+  const double err_lin = history_error(col(record_truth(s, {}, lin), "tip_deflection", true));
+  figure("slew_vs_exact_beam", err);
+  figure("slew_small_deflection_vs_exact_beam", err_lin);
+  EXPECT_LT(err, 0.005);
+  EXPECT_GT(err_lin, 0.02);
 }
 
 // ---- the command line -------------------------------------------------------------------------------------

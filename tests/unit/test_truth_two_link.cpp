@@ -219,12 +219,18 @@ TEST(TwoLinkTruth, VelocityProductsAndGravityMatchTheLagrangian) {
       qp(k) += h;
       qm(k) -= h;
       c_fd(k) -= 0.5 * (qd.dot(p.mass_matrix(qp) * qd) - qd.dot(p.mass_matrix(qm) * qd)) / (2.0 * h);
-      const double Up = p.potential_energy(qp) - 0.5 * qp.dot(p.stiffness() * qp);
-      const double Um = p.potential_energy(qm) - 0.5 * qm.dot(p.stiffness() * qm);
-      g_fd(k) = (Up - Um) / (2.0 * h);
+      // U − ½qᵀKq = U_g + U_4 by fourth-order differences at a wider step (U_4 is large on these random states)
+      auto U = [&](double step) {
+        Eigen::VectorXd a = q;
+        a(k) += step;
+        return p.potential_energy(a) - 0.5 * a.dot(p.stiffness() * a);
+      };
+      const double hu = 1e-4;
+      g_fd(k) = (8.0 * (U(hu) - U(-hu)) - (U(2 * hu) - U(-2 * hu))) / (12.0 * hu);
     }
     worst_c = std::max(worst_c, (c - c_fd).norm() / c.norm());
-    const Eigen::VectorXd g = p.gravity_forces(q);
+    const Eigen::VectorXd f4 = p.curvature_forces(q);  // U = ½qᵀKq + U_4 + U_g
+    const Eigen::VectorXd g = p.gravity_forces(q) + f4;
     worst_g = std::max(worst_g, (g - g_fd).norm() / g.norm());
     // T by quadrature of the point velocities (6-point Gauss per element), hubs, elbow motor, payload
     const double gx[6] = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
@@ -248,7 +254,7 @@ TEST(TwoLinkTruth, VelocityProductsAndGravityMatchTheLagrangian) {
     T += 0.5 * arm.links[1].hub.mass * p.point_velocity(0, 0.5, q, qd).squaredNorm();
     T += 0.5 * arm.payload.mass * p.point_velocity(1, 0.5, q, qd).squaredNorm();
     worst_T = std::max(worst_T, std::abs(p.kinetic_energy(q, qd) / T - 1.0));
-    // the accelerations (block elimination in the plant) solve M q̈ = τ − c − g − K q − D q̇
+    // the accelerations (block elimination in the plant) solve M q̈ = τ − c − g − ∂U_4/∂q − K q − D q̇ (g holds U_4's)
     {
       Eigen::VectorXd acc(nq), f = -c - g - p.stiffness() * q - p.damping() * qd;
       f(0) += 0.3;

@@ -13,7 +13,8 @@
 /// ½I_p(θ̇ + ẇ'(ℓ))² is integrated on the elements by 6-point Gauss quadrature (the partial integrals up
 /// to each point exactly), so Coriolis, centrifugal and centrifugal-stiffening terms are all kept. Elastic
 /// energy ½aᵀKa with the exact element stiffness EI/h³[12 6h −12 6h; …] (Euler-Bernoulli, rotary inertia of
-/// the cross-section neglected). Gravity g_0 (the scenario's plus the tilt effect) acts on the link, the
+/// the cross-section neglected) plus, with the foreshortening, the exact curvature's ½∫EI w''²w'² (κ = w''(1 +
+/// ½w'²) to the kinematics' order; 5-point Gauss per element, exact for its degree 6). Gravity g_0 (the scenario's plus the tilt effect) acts on the link, the
 /// point masses and the payload. Integrated with SUNDIALS CVODE BDF (Newton; the Jacobian by difference
 /// quotients, cached and refreshed; the linear systems reduced to the velocity block).
 ///
@@ -198,6 +199,8 @@ class TruthPlant {
   int element_of(double x) const;
   void hermite(int e, double xi, Eigen::Vector4d& N, Eigen::Vector4d& dN, Eigen::Vector4d& ddN) const;
   void build_damping(const ArmSpec& arm, double structural_ratio, const TruthOptions& options);
+  //! f += ∂U_4/∂q, U_4 = ½∫EI w''²w'²; returns U_4.
+  double add_curvature_force(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> f) const;
 
   double l_ = 0.0, J_h_ = 0.0, I_p_ = 0.0, J_link_ = 0.0, cutoff_ = 0.0;
   int n_el_ = 0, nq_ = 0;
@@ -212,7 +215,7 @@ class TruthPlant {
   Eigen::MatrixXd K_, D_, D_kv_;
   // scratch
   mutable Eigen::MatrixXd M_;
-  mutable Eigen::VectorXd hv_, gb_, rhs_;
+  mutable Eigen::VectorXd hv_, gb_, rhs_, f4_;
   mutable Eigen::LLT<Eigen::MatrixXd> llt_;
   mutable double tip_u_ = 0.0, tip_ax_ = 0.0, tip_ay_ = 0.0;  // u(ℓ) and the tip's velocity-product acceleration
   mutable Eigen::VectorXd tip_g_;                             // ∫₀^ℓ N'w' (the tip's axial row)

@@ -26,7 +26,8 @@
 /// plus the base r_i's own a_vp (link 1's tip value, rotated into link 2's frame) — which enters like a
 /// gravity, so each link is assembled in its own frame by the same element loop. The joint torques act on θ1
 /// and θ2 (τ2 on link 2 and, reacting, on link 1's tip frame, through α2 = θ1 + θ2 + w1'(ℓ1)). Elastic energy
-/// ½aᵢᵀK_iaᵢ with the exact Hermite element stiffness (EI × stiffness_error factor).
+/// ½aᵢᵀK_iaᵢ with the exact Hermite element stiffness (EI × stiffness_error factor), plus with the foreshortening the
+/// exact curvature's ½∫EI w_i''²w_i'² (as TruthPlant).
 ///
 /// Damping (the one-link truth's rules, per link): the scenario's modal ratios of link i act on the FEM modes
 /// of the same kind of link i carrying the rest of the arm rigid (joint 2 locked, the straight arm — what
@@ -96,6 +97,8 @@ class TwoLinkTruthPlant {
   Eigen::VectorXd velocity_forces(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const;
   //! g(q) = ∂U_g/∂q = −Σ m Jᵀ g_0.
   Eigen::VectorXd gravity_forces(const Eigen::VectorXd& q) const;
+  //! ∂U_4/∂q, the exact curvature's force (0 without the foreshortening; allocates, for checks).
+  Eigen::VectorXd curvature_forces(const Eigen::VectorXd& q) const;
   //! q̈ for joint torques tau = (τ1, τ2) on θ1, θ2 (joint friction is the caller's, in tau; the links' K a and
   //! D ȧ are applied here).
   void accelerations(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
@@ -155,6 +158,8 @@ class TwoLinkTruthPlant {
   int dof(int e, int k) const;  // local index of element dof k (-1: clamped node 0)
   int element_of(const Link& L, double x) const;
   static void hermite(const Link& L, int e, double xi, Eigen::Vector4d& N, Eigen::Vector4d& dN, Eigen::Vector4d& ddN);
+  //! f += ∂U_4/∂(α, a) of link L, U_4 = ½∫EI w''²w'² (its local coordinates a; f likewise); returns U_4.
+  double add_curvature_force(const Link& L, const Eigen::Ref<const Eigen::VectorXd>& a, Eigen::Ref<Eigen::VectorXd> f) const;
   Point make_point(const Link& L, int e, double xi, double m) const;
   void add_point(Link& L, int e, double xi, double m) const;
   void build_link(Link& L, const LinkSpec& spec, double factor, int elements);
@@ -179,7 +184,7 @@ class TwoLinkTruthPlant {
   Eigen::Vector2d g_ = Eigen::Vector2d::Zero();
   Eigen::MatrixXd K_, D_, D_kv_;
   mutable Eigen::MatrixXd M_;
-  mutable Eigen::VectorXd h_, rhs_, z2_, zd2_, x1_, y2_;
+  mutable Eigen::VectorXd h_, rhs_, f4_, z2_, zd2_, x1_, y2_;
   mutable Eigen::Matrix2Xd RC_;
   mutable Eigen::MatrixX2d Y_;
   mutable Eigen::MatrixXd S11_;
