@@ -162,6 +162,8 @@ void bind_model(nb::module_& m) {
     r["rigid_minimum"] = report.rigid_minimum;
     r["peak_deflection"] = report.peak_deflection;
     r["residual"] = report.residual;
+    r["large_motion_peak"] = report.large_motion_peak;
+    r["large_motion_residual"] = report.large_motion_residual;
     r["summary"] = report.summary;
     return nb::make_tuple(d, r);
   }, "scenario"_a, "plans the trajectory section: (table as flextraj writes it, report dict)");

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/modes/make_basis.hpp"
 #include "flexlink/io/run.hpp"
@@ -237,15 +238,30 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
   apply_plan(std::shared_ptr<const TorquePlan>(std::shared_ptr<const TorquePlan>{}, &plan), s);
   const double settle = std::max(1.0, 3.0 * 2.0 * M_PI / plant->basis(0).omega(0));
   s.simulate.duration = r.duration + settle;
-  const SimulationResult sim = simulate(*plant, s);
+  // max |w(ℓ)| (the tip normal to the hub frame) during the plan and after it
+  auto deflections = [&](const Plant& model, double& peak, double& residual) {
+    const SimulationResult run = simulate(model, s);
+    const auto& t = run.table.column("t");
+    const auto& th = run.table.column("theta1");
+    const auto& x = run.table.column("tip_x");
+    const auto& y = run.table.column("tip_y");
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const double w = std::abs(-x[k] * std::sin(th[k]) + y[k] * std::cos(th[k]));
+      double& slot = t[k] <= r.duration ? peak : residual;
+      slot = std::max(slot, w);
+    }
+    return run;
+  };
+  const SimulationResult sim = deflections(*plant, r.peak_deflection, r.residual);
   const auto& t = sim.table.column("t");
   const auto& th = sim.table.column("theta1");
   const auto& x = sim.table.column("tip_x");
   const auto& y = sim.table.column("tip_y");
-  for (std::size_t k = 0; k < t.size(); ++k) {
-    const double w = std::abs(-x[k] * std::sin(th[k]) + y[k] * std::cos(th[k]));
-    double& slot = t[k] <= r.duration ? r.peak_deflection : r.residual;
-    slot = std::max(slot, w);
+  const bool large_motion = !wiener && !s.arm.geometric_stiffening;
+  if (large_motion) {
+    ArmSpec arm = s.arm;
+    arm.geometric_stiffening = true;
+    deflections(MultilinkPlant(arm), r.large_motion_peak, r.large_motion_residual);
   }
   std::ostringstream o;
   o.precision(5);
@@ -292,6 +308,10 @@ PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario) {
     << to_string(scenario.arm.links[0].modes.basis) << " modes) the tip deflects at most " << r.peak_deflection * 1e3
     << " mm during the motion and " << r.residual * 1e3 << " mm in the " << settle << " s after it (residual/peak = "
     << (r.peak_deflection > 0 ? r.residual / r.peak_deflection : 0.0) << ").";
+  if (large_motion)
+    o << " On the large-motion model (the same modes with geometric stiffening) it deflects at most "
+      << r.large_motion_peak * 1e3 << " mm and " << r.large_motion_residual * 1e3 << " mm after it (residual/peak = "
+      << (r.large_motion_peak > 0 ? r.large_motion_residual / r.large_motion_peak : 0.0) << ").";
   if (const auto* optimal = dynamic_cast<const OptimalPlan*>(&plan)) {
     const OptimalSolveInfo& i = optimal->info();
     const OptimalObjective obj = optimal->options().objective;

@@ -44,6 +44,20 @@ TEST(Planner, DeLucaPanzerScenarioHasNoResidualVibration) {
   EXPECT_NEAR(r.table.column("theta1").back(), M_PI / 2, 1e-8);
 }
 
+// The same plan on the large-motion model (report_plan: the scenario's 3 modes with geometric stiffening, which is
+// within 0.22 % of a geometrically exact beam at this size, README "Large motions") leaves the vibration a real arm
+// shows: 1.29 mm after T, 1.9 % of the 66.7 mm peak — issue #15's figure for the exact beam is 1.3 mm, 1.9 % of
+// 68.6 mm —, where the linear model it was planned on leaves 1.6e-7.
+TEST(Planner, LinearPlanRingsOnTheLargeMotionModel) {
+  const Scenario s = load_scenario(test::source_dir() + "/data/scenarios/deluca_panzer_2008.yaml");
+  const PlanReport r = report_plan(plan_trajectory(s), s);
+  EXPECT_LT(r.residual / r.peak_deflection, 1e-6);
+  EXPECT_NEAR(r.large_motion_residual, 1.3e-3, 0.1e-3);
+  EXPECT_GT(r.large_motion_residual / r.large_motion_peak, 1e-2);
+  EXPECT_NE(r.summary.find("On the large-motion model"), std::string::npos) << r.summary;
+  RecordProperty("large_motion_residual_over_peak", std::to_string(r.large_motion_residual / r.large_motion_peak));
+}
+
 // Seed 003 sect. 5: with 2 % torque noise (seeded, held over 1 ms) the residual vibration is small but
 // non-zero; the clamped-angle PD τ = k_P(θ_f − θ_c) − k_D θ̇_c (tracking the plan) removes it: after 3 s
 // more the residual is below 5 % of the open-loop one.

@@ -68,6 +68,9 @@ struct PlanReport {
   double rigid_minimum = 0.0;   //!< T_min = 2 √(J Δθ/τ_peak) (13) [s]
   double peak_deflection = 0.0; //!< max |w(ℓ)| during the motion on the full model [m]
   double residual = 0.0;        //!< max |w(ℓ)| after T (for max(1 s, 3 periods of mode 1)) on the full model [m]
+  //! The same on the large-motion model (the scenario's modes with geometric stiffening, README "Large motions"),
+  //! open-loop plans of a scenario without it; 0 otherwise [m].
+  double large_motion_peak = 0.0, large_motion_residual = 0.0;
   double tip_error = 0.0;       //!< wiener_feedforward: max |tip angle − θ_nr| tracked by the joint PD [rad]
   std::string summary;          //!< one paragraph
 };
@@ -77,7 +80,9 @@ CsvTable plan_table(const TorquePlan& plan, double output_rate);
 
 //! Simulates the plan open loop on the scenario's full model (all its modes, its basis, friction, damping)
 //! and reports peak torque, duration, the rigid bound and the residual vibration; a wiener_feedforward plan
-//! is simulated with the scenario's joint PD tracking it (peak torque: the PD's) and reports the tip's error.
+//! is simulated with the scenario's joint PD tracking it (peak torque: the PD's) and reports the tip's error. An
+//! open-loop plan is also replayed on the large-motion model (geometric stiffening on, the same modes), where a
+//! plan made on the linear model leaves the vibration a real arm shows (issue #15).
 PlanReport report_plan(const TorquePlan& plan, const Scenario& scenario);
 
 }  // namespace flexlink
