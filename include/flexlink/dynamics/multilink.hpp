@@ -308,7 +308,6 @@ class MultilinkPlant final : public Plant {
   void add_approximate_coriolis(const VecRef& qd, VecOut out) const;
   //! G_i(x)δ_i into ws_.gx[link] and u_i(x) returned (stiffening; pose() not needed).
   double foreshortening(int link, double x, const VecRef& q) const;
-  //! f −= ∂U_4/∂δ_i for link i (stiffening with exact curvature; f the link's δ segment); returns U_4.
   //! f −= ∂U_4/∂δ_i of link i (f its δ segment); returns U_4 of the link. Stiffening only.
   double subtract_curvature_force(int link, const Eigen::Ref<const Eigen::VectorXd>& d, Eigen::Ref<Eigen::VectorXd> f) const;
   //! After jacobians(): Σ∫dm J_pᵀ p̈_0 with p̈_0 the point accelerations at q̈ = 0 for a base accelerating by
