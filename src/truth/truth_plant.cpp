@@ -29,6 +29,7 @@
 #include "flexlink/sim/sensors.hpp"
 #include "flexlink/truth/truth_two_link.hpp"
 #include "detail/format.hpp"
+#include "truth/detail/truth_curvature.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"
 #include "truth/detail/truth_mesh.hpp"
@@ -604,23 +605,9 @@ double TruthPlant::potential_energy(const Eigen::VectorXd& q) const {
 }
 
 double TruthPlant::add_curvature_force(const Eigen::Ref<const Eigen::VectorXd>& q, Eigen::Ref<Eigen::VectorXd> f) const {
-  static constexpr double kG5x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
-  static constexpr double kG5w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
-                                     0.2369268850561891};
-  double u = 0.0;
-  Eigen::Vector4d N, dN, ddN, a;
-  for (int e = 0; e < n_el_; ++e) {
-    for (int k = 0; k < 4; ++k) a(k) = dof(e, k) >= 0 ? q(dof(e, k)) : 0.0;
-    for (int g = 0; g < 5; ++g) {
-      hermite(e, 0.5 * (1.0 + kG5x[g]), N, dN, ddN);
-      const double wt = 0.5 * kG5w[g] * h_[e] * ei_[e], wp = dN.dot(a), wpp = ddN.dot(a);
-      u += 0.5 * wt * wpp * wpp * wp * wp;
-      const double c2 = wt * wpp * wp * wp, c1 = wt * wpp * wpp * wp;
-      for (int k = 0; k < 4; ++k)
-        if (dof(e, k) >= 0) f(dof(e, k)) += c2 * ddN(k) + c1 * dN(k);
-    }
-  }
-  return u;
+  return detail::add_curvature_force(
+      h_, ei_, [this](int e, int k) { return dof(e, k); },
+      [this](int e, double xi, Eigen::Vector4d& N, Eigen::Vector4d& dN, Eigen::Vector4d& ddN) { hermite(e, xi, N, dN, ddN); }, q, f);
 }
 
 double TruthPlant::deflection(double x, const Eigen::Ref<const Eigen::VectorXd>& q, int derivative) const {

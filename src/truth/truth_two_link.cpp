@@ -9,6 +9,7 @@
 
 #include "flexlink/error.hpp"
 #include "detail/format.hpp"
+#include "truth/detail/truth_curvature.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"
 #include "truth/detail/truth_mesh.hpp"
@@ -463,23 +464,9 @@ Eigen::VectorXd TwoLinkTruthPlant::curvature_forces(const Eigen::VectorXd& q) co
 
 double TwoLinkTruthPlant::add_curvature_force(const Link& L, const Eigen::Ref<const Eigen::VectorXd>& a,
                                               Eigen::Ref<Eigen::VectorXd> f) const {
-  static constexpr double kG5x[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640};
-  static constexpr double kG5w[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
-                                     0.2369268850561891};
-  double u = 0.0;
-  Eigen::Vector4d N, dN, ddN, ae;
-  for (int e = 0; e < L.n_el; ++e) {
-    for (int k = 0; k < 4; ++k) ae(k) = dof(e, k) >= 0 ? a(dof(e, k)) : 0.0;
-    for (int g = 0; g < 5; ++g) {
-      hermite(L, e, 0.5 * (1.0 + kG5x[g]), N, dN, ddN);
-      const double wt = 0.5 * kG5w[g] * L.h[e] * L.ei[e], wp = dN.dot(ae), wpp = ddN.dot(ae);
-      u += 0.5 * wt * wpp * wpp * wp * wp;
-      const double c2 = wt * wpp * wp * wp, c1 = wt * wpp * wpp * wp;
-      for (int k = 0; k < 4; ++k)
-        if (dof(e, k) >= 0) f(dof(e, k)) += c2 * ddN(k) + c1 * dN(k);
-    }
-  }
-  return u;
+  return detail::add_curvature_force(
+      L.h, L.ei, [this](int e, int k) { return dof(e, k); },
+      [&L](int e, double xi, Eigen::Vector4d& N, Eigen::Vector4d& dN, Eigen::Vector4d& ddN) { hermite(L, e, xi, N, dN, ddN); }, a, f);
 }
 
 // ---- damping and frequencies ----------------------------------------------------------------------------------
