@@ -1,12 +1,13 @@
 #include "ident/detail/linear_replay.hpp"
 
 #include "flexlink/dynamics/discretize.hpp"
+#include "flexlink/dynamics/linearize.hpp"
+#include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/io/make_controller.hpp"
 #include "flexlink/sim/sensors.hpp"
 
 #include <Eigen/QR>
 #include <cmath>
-#include <random>
 
 namespace flexlink::detail {
 
@@ -32,8 +33,7 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
     return nullptr;
   const JointSpec& j = arm.joints[0];
   if (j.friction.coulomb > 0.0 || j.friction.stiction > 0.0) return nullptr;
-  if (j.actuator.dead_zone > 0.0 || j.actuator.dead_zone_negative > 0.0 || j.actuator.backlash > 0.0) return nullptr;
-  if (j.actuator.joint_stiffness > 0.0 && !(j.actuator.motor_inertia > 0.0)) return nullptr;
+  if (j.actuator.joint_stiffness > 0.0 && !(j.actuator.motor_inertia > 0.0)) return nullptr;  // DriveChain would refuse it
   if (j.motor.active()) return nullptr;  // the DC motor drive is not discretised: the CVODE replay takes it
 
   std::unique_ptr<LinearReplay> r(new LinearReplay);
@@ -44,69 +44,15 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   r->rec_ = std::make_shared<const Recording>(rec);
   r->plant_ = make_plant(arm);
   const Plant& P = *r->plant_;
-  const int nq = r->nq_ = P.dofs();
-  int nx = 2 * nq;
-  if (j.actuator.lag > 0.0) r->lag_ = nx++;
-  if (j.actuator.joint_stiffness > 0.0) r->motor_ = nx, nx += 2;
-  r->nx_ = nx;
-  r->k_spring_ = j.actuator.joint_stiffness;
-
-  // Probe the plant: q̈ = F [q; q̇] + F_u u_p, and the encoder row s (θ_joint = s q).
-  Eigen::MatrixXd F(nq, 2 * nq);
-  Eigen::VectorXd Fu(nq), q = Eigen::VectorXd::Zero(nq), qd = Eigen::VectorXd::Zero(nq), qdd(nq), u = Eigen::VectorXd::Zero(1);
-  Eigen::RowVectorXd s(nq);
-  for (int i = 0; i < 2 * nq; ++i) {
-    q.setZero(), qd.setZero();
-    (i < nq ? q(i) : qd(i - nq)) = 1.0;
-    P.forward_dynamics(q, qd, u, qdd);
-    F.col(i) = qdd;
-    if (i < nq) s(i) = P.joint_angle(0, q);
-  }
-  q.setZero(), qd.setZero(), u(0) = 1.0;
-  P.forward_dynamics(q, qd, u, qdd);
-  Fu = qdd;
-  // Linearity gate: a random state and input must satisfy superposition to 1e-9.
-  {
-    std::mt19937_64 rng(11);
-    std::normal_distribution<double> nd;
-    for (int i = 0; i < nq; ++i) q(i) = 0.1 * nd(rng), qd(i) = nd(rng);
-    u(0) = nd(rng);
-    P.forward_dynamics(q, qd, u, qdd);
-    Eigen::VectorXd x(2 * nq);
-    x << q, qd;
-    const Eigen::VectorXd lin = F * x + Fu * u(0);
-    if ((qdd - lin).norm() > 1e-9 * (1.0 + lin.norm())) return nullptr;
-  }
-
-  // ẋ = A x + B v for the command v.
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(nx, nx), B = Eigen::MatrixXd::Zero(nx, 1);
-  A.block(0, nq, nq, nq).setIdentity();
-  A.block(nq, 0, nq, 2 * nq) = F;
-  // the torque reaching the joint: gearbox spring, else the lag state, else the command
-  Eigen::RowVectorXd up = Eigen::RowVectorXd::Zero(nx);
-  double up_v = 0.0;
-  if (r->motor_ >= 0) {
-    up.head(nq) = -r->k_spring_ * s;
-    up(r->motor_) = r->k_spring_;
-  } else if (r->lag_ >= 0) {
-    up(r->lag_) = 1.0;
-  } else {
-    up_v = 1.0;
-  }
-  A.block(nq, 0, nq, nx) += Fu * up;
-  B.block(nq, 0, nq, 1) += Fu * up_v;
-  if (r->lag_ >= 0) {
-    A(r->lag_, r->lag_) = -1.0 / j.actuator.lag;
-    B(r->lag_, 0) = 1.0 / j.actuator.lag;
-  }
-  if (r->motor_ >= 0) {  // J_m θ̈_m = drive − spring
-    const int m = r->motor_;
-    const double Jm = j.actuator.motor_inertia;
-    A(m, m + 1) = 1.0;
-    A.row(m + 1) -= up / Jm;
-    if (r->lag_ >= 0) A(m + 1, r->lag_) += 1.0 / Jm;
-    else B(m + 1, 0) += 1.0 / Jm;
-  }
+  if (!dynamic_cast<const OneLinkPlant*>(&P)) return nullptr;  // the linear model (no gravity, friction gated above)
+  r->nq_ = P.dofs();
+  r->drive_ = std::make_unique<DriveChain>(P);
+  if (!r->drive_->nonlinearity().empty()) return nullptr;  // dead zone, backlash
+  r->nx_ = r->drive_->states();
+  // ẋ = A x + B v for the command v: the plant's linear model with the drive's states
+  const Linearization lin = linearize(P, Eigen::VectorXd::Zero(r->nq_));
+  Eigen::MatrixXd A, B;
+  r->drive_->linear_model(lin.A, lin.B, A, B);
   const double Ts = rec.sample_period;
   const double d = j.actuator.delay / Ts;
   r->delay_samples_ = static_cast<long>(std::floor(d + 1e-9));
@@ -130,7 +76,8 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
     x(i) = delta0.size() == static_cast<std::size_t>(nq - 1) ? delta0[i - 1] : 0.0;
     x(nq + i) = delta_dot0.size() == static_cast<std::size_t>(nq - 1) ? delta_dot0[i - 1] : 0.0;
   }
-  if (motor_ >= 0) x(motor_) = P.joint_angle(0, x.head(nq)), x(motor_ + 1) = P.joint_rate(0, x.head(nq), x.segment(nq, nq));
+  const DriveChain& drive = *drive_;
+  drive.initial_state(x);  // the gearbox spring relaxed
   const std::vector<double>& u_rec = rec_->inputs[0];
   // closed loop: the PD's torques, computed sample by sample below
   std::vector<double> u_pd(closed_loop_ ? last : 0, 0.0);
@@ -149,7 +96,7 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
     if (sen.kind == SensorKind::JointAngle && sen.joint == 1) enc_gain = sen.gain, enc_bias = sen.bias;
   // command applied on [t_k + a, ...) with the delay: sample k − m − 1 before t_k + f·Ts, k − m after
   auto command = [&](long k) { return k >= 0 && k < static_cast<long>(u.size()) ? u[static_cast<std::size_t>(k)] : 0.0; };
-  Eigen::VectorXd qdd(nq), up(1), xn(nx_);
+  Eigen::VectorXd qdd(nq), up(1), v(1), xn(nx_);
   const std::vector<SensorSpec>& sensors = model_.sensors;
   const bool accelerometer = reads_acceleration(sensors);
   Eigen::VectorXd encoder(1);
@@ -157,21 +104,19 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   // the controller's sample at time t (as simulate(): on the calibrated encoder reading): the held torque tau
   tau.setZero();
   auto sample = [&](double t) {
-    const auto q = x.head(nq), qd = x.segment(nq, nq);
     m.t = t;
-    m.joint_angle(0) = enc_gain * (motor_ >= 0 ? x(motor_) : P.joint_angle(0, q)) + enc_bias;
-    m.joint_rate(0) = enc_gain * (motor_ >= 0 ? x(motor_ + 1) : P.joint_rate(0, q, qd));
+    m.joint_angle(0) = enc_gain * drive.encoder_angle(0, x.data()) + enc_bias;
+    m.joint_rate(0) = enc_gain * drive.encoder_rate(0, x.data());
     controller->update(m, tau);
   };
   for (std::size_t k = first; k < last; ++k) {
     const long kk = static_cast<long>(k);
     const auto q = x.head(nq), qd = x.segment(nq, nq);
     // record row k (state at t_k; the acceleration with the torque in force just before t_k)
-    encoder(0) = motor_ >= 0 ? x(motor_) : P.joint_angle(0, q);
-    if (accelerometer) {
-      if (motor_ >= 0) up(0) = k_spring_ * (x(motor_) - P.joint_angle(0, q));
-      else if (lag_ >= 0) up(0) = x(lag_);
-      else up(0) = command(kk - 1 - delay_samples_);  // the left limit (0 before the recording)
+    encoder(0) = drive.encoder_angle(0, x.data());
+    if (accelerometer) {  // the torque reaching the joint under the command's left limit (0 before the recording)
+      v(0) = command(kk - 1 - delay_samples_);
+      drive.joint_torques(x.data(), v, up);
       P.forward_dynamics(q, qd, up, qdd);
     }
     read_sensors(P, sensors, q, qd, encoder, qdd, row.data());

@@ -11,6 +11,7 @@
 #include "flexlink/dynamics/discretize.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
+#include "flexlink/sim/drive_chain.hpp"
 #include "flexlink/sim/input_signal.hpp"
 #include "sim/detail/contact_simulate.hpp"
 #include "sim/detail/event_grid.hpp"
@@ -36,61 +37,11 @@ struct Integration {
   int n = 0, nq = 0;
   double segment_mid = 0.0;        // a time inside the current segment (piecewise-constant inputs)
   Eigen::VectorXd u, u_ff, u_hold, u_ctrl, qdd;
-  // Drive states after q, q̇ (ActuatorSpec): per joint the lag state τ_a and the motor (θ_m, θ̇_m), or -1.
-  std::vector<ActuatorSpec> act;
-  std::vector<JointFrictionSpec> friction;
-  std::vector<int> lag_index, motor_index;
-  // DC motors (MotorSpec): per joint the armature current's state (a current drive's loop lag, a voltage drive's
-  // inductance), or -1.
-  std::vector<MotorSpec> dc;
-  std::vector<int> current_index;
+  const DriveChain* drive = nullptr;  // command → joint torque, its states after q, q̇
   int nx = 0;                       // full state size
   Eigen::VectorXd u_plant;          // the torque that reaches the joints
-
-  // Encoder angle and rate of joint j: the motor shaft's on a compliant joint, else the hub's.
-  double encoder_angle(int j, const double* x) const {
-    return motor_index[j] >= 0 ? x[motor_index[j]] : plant->joint_angle(j, Eigen::Map<const Eigen::VectorXd>(x, nq));
-  }
-  double encoder_rate(int j, const double* x) const {
-    if (motor_index[j] >= 0) return x[motor_index[j] + 1];
-    return plant->joint_rate(j, Eigen::Map<const Eigen::VectorXd>(x, nq), Eigen::Map<const Eigen::VectorXd>(x + nq, nq));
-  }
-  // Gearbox spring torque k b(θ_m − θ) with the dead band b of total width `backlash`.
-  double spring(int j, const double* x) const {
-    const double e = x[motor_index[j]] - plant->joint_angle(j, Eigen::Map<const Eigen::VectorXd>(x, nq));
-    const double half = 0.5 * act[j].backlash;
-    const double b = e > half ? e - half : (e < -half ? e + half : 0.0);
-    return act[j].joint_stiffness * b;
-  }
-  // Commanded torque `u` (input + controller) → what drives joint j before the gearbox (lag state or the
-  // command itself, through the dead zone).
-  double drive(int j, const double* x) const {
-    const double a = lag_index[j] >= 0 ? x[lag_index[j]] : u(j);
-    const double w = act[j].dead_zone, wb = act[j].dead_zone_below();
-    return a > w ? a - w : (a < -wb ? a + wb : 0.0);
-  }
-  // Joint j's motor command (A or V) through the amplifier's dead band (actuator.dead_zone, in the command's unit).
-  double motor_command(int j) const {
-    const double a = u(j), w = act[j].dead_zone, wb = act[j].dead_zone_below();
-    if (!(w > 0.0) && !(wb > 0.0)) return a;
-    return a > w ? a - w : (a < -wb ? a + wb : 0.0);
-  }
-  // The armature current of joint j's motor: a current drive's command (or its lagged state), a voltage drive's
-  // (v − K_e N θ̇)/R (or its inductance state), through the amplifier's current limit.
-  double current(int j, const double* x) const {
-    const MotorSpec& m = dc[j];
-    double i = 0.0;
-    if (current_index[j] >= 0) i = x[current_index[j]];
-    else if (m.command == MotorCommand::Current) i = motor_command(j);
-    else i = (motor_command(j) - m.back_emf * m.gear_ratio * encoder_rate(j, x)) / m.resistance;
-    const double lim = m.current_limit;
-    return lim > 0.0 ? std::max(-lim, std::min(lim, i)) : i;
-  }
   // u_plant from the state and the command `u`.
-  void joint_torques(const double* x) {
-    for (int j = 0; j < n; ++j)
-      u_plant(j) = dc[j].active() ? dc[j].joint_torque_per_ampere() * current(j, x) : (motor_index[j] >= 0 ? spring(j, x) : drive(j, x));
-  }
+  void joint_torques(const double* x) { drive->joint_torques(x, u, u_plant); }
   std::string last_error;           // CVODE's own message, captured instead of printed
   std::exception_ptr failure;       // an exception thrown inside rhs(), rethrown after CVODE returns
 
@@ -141,7 +92,7 @@ struct Integration {
   bool has_accelerometer = false;
   void read_sensors(const double* x, const Eigen::VectorXd& u_left, bool with_acceleration) {
     Eigen::Map<const Eigen::VectorXd> q(x, nq), qd(x + nq, nq);
-    for (int j = 0; j < n; ++j) encoder(j) = encoder_angle(j, x);
+    for (int j = 0; j < n; ++j) encoder(j) = drive->encoder_angle(j, x);
     if (with_acceleration) {  // with the command in force just before t
       u_saved = u;
       u = u_left;
@@ -162,8 +113,8 @@ struct Integration {
   void measure(double t, const double* x, const Eigen::VectorXd* u_left) {
     m.t = t;
     for (int j = 0; j < n; ++j) {
-      m.joint_angle(j) = enc_gain[j] * encoder_angle(j, x) + enc_bias[j];
-      m.joint_rate(j) = enc_gain[j] * encoder_rate(j, x);
+      m.joint_angle(j) = enc_gain[j] * drive->encoder_angle(j, x) + enc_bias[j];
+      m.joint_rate(j) = enc_gain[j] * drive->encoder_rate(j, x);
     }
     if (reads.full_state) {
       m.q = Eigen::Map<const Eigen::VectorXd>(x, nq);
@@ -192,19 +143,7 @@ int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   }
   xd.head(in.nq) = qd;
   xd.segment(in.nq, in.nq) = in.qdd;
-  for (int j = 0; j < in.n; ++j) {
-    if (const int l = in.lag_index[j]; l >= 0) xd(l) = (in.u(j) - x(l)) / in.act[j].lag;  // T_a τ̇_a = u − τ_a
-    if (const int c = in.current_index[j]; c >= 0) {
-      const MotorSpec& mo = in.dc[j];
-      if (mo.command == MotorCommand::Current) xd(c) = (in.motor_command(j) - x(c)) / mo.current_lag;  // T_i i̇ = i_c − i
-      else xd(c) = (in.motor_command(j) - mo.resistance * x(c) - mo.back_emf * mo.gear_ratio * in.encoder_rate(j, xp)) / mo.inductance;  // L i̇ = v − R i − K_e N θ̇
-    }
-    if (const int m = in.motor_index[j]; m >= 0) {
-      const double w = x(m + 1);
-      xd(m) = w;  // J_m θ̈_m = drive − spring (the joint friction stays on the link side, in the plant)
-      xd(m + 1) = (in.drive(j, xp) - in.spring(j, xp)) / in.act[j].motor_inertia;
-    }
-  }
+  in.drive->drive_rates(xp, in.u, xd.data());
   return xd.allFinite() ? 0 : 1;  // recoverable: CVODE retries with a smaller step
 }
 
@@ -222,33 +161,21 @@ void check(int flag, const char* call, const Integration& in, double t, void* cv
 }
 
 // Why the exact discretisation does not apply ("" when it does): it needs the one-link linear model without
-// gravity, Coulomb friction or stiction, no drive dynamics, held inputs and a sampled (or no) controller.
-std::string exact_discretisation_blocker(const Plant& plant, const SimulationSetup& s, const Controller* controller) {
+// gravity, Coulomb friction or stiction, linear drives, held inputs and a sampled (or no) controller.
+std::string exact_discretisation_blocker(const Plant& plant, const DriveChain& drive, const SimulationSetup& s,
+                                         const Controller* controller) {
   if (!dynamic_cast<const OneLinkPlant*>(&plant)) return "the plant is not the one-link linear model";
   const ArmSpec& arm = plant.arm();
   if (arm.gravity.norm() != 0.0) return "gravity makes the model nonlinear in theta";
   for (const JointSpec& j : arm.joints) {
     if (j.friction.coulomb != 0.0 || j.friction.stiction != 0.0) return "Coulomb friction or stiction is nonlinear";
-    if (j.actuator.active()) return "the drive (delay, lag, dead zone, joint spring) is not discretised";
-    if (j.motor.active()) return "the DC motor drive is not discretised";
   }
+  if (!drive.nonlinearity().empty()) return drive.nonlinearity();
   const InputSpec& in = s.input;
   if (in.kind == InputKind::File && in.interpolation != Interpolation::Zoh) return "a linearly interpolated input is not held";
   if (in.kind == InputKind::Function && !in.function_piecewise_constant) return "the input function is not piecewise constant";
   if (controller && !(controller->rate() > 0.0)) return "a continuous controller acts inside the right-hand side";
   return "";
-}
-
-// InputError "WHO …" for motor parameters that do not make a drive.
-void check_motor(const MotorSpec& m, const std::string& who) {
-  if (!std::isfinite(m.torque_constant)) throw InputError(who + "torque_constant must be finite");
-  if (!(m.gear_ratio > 0.0) || !std::isfinite(m.gear_ratio)) throw InputError(who + "gear_ratio must be > 0");
-  if (!(m.efficiency > 0.0) || m.efficiency > 1.0) throw InputError(who + "efficiency must be in (0, 1]");
-  if (!(m.back_emf >= 0.0) || !(m.rotor_inertia >= 0.0) || !(m.current_limit >= 0.0) || !(m.voltage_limit >= 0.0) ||
-      !(m.inductance >= 0.0) || !(m.current_lag >= 0.0))
-    throw InputError(who + "back_emf, rotor_inertia, limits, inductance and current_lag must be >= 0");
-  if (m.command == MotorCommand::Voltage && !(m.resistance > 0.0))
-    throw InputError(who + "a voltage drive needs the armature resistance > 0 ohm");
 }
 
 std::vector<double> sized(const std::vector<double>& v, std::size_t n, const char* what) {
@@ -331,37 +258,14 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     throw InputError("simulate: duration, output_rate, rtol and atol must be > 0");
   if (s.contact.active()) return detail::simulate_contact(plant, s, controller);
 
-  // ---- drive states (ActuatorSpec), then the initial state ---------------------------------------
+  // ---- the drive chains (their states after q, q̇), then the initial state ---------------------------
+  const DriveChain drive(plant);
   Integration in;
   in.n = n;
   in.nq = nq;
-  in.nx = 2 * nq;
-  in.act.assign(n, ActuatorSpec{});
-  in.lag_index.assign(n, -1);
-  in.motor_index.assign(n, -1);
-  in.dc.assign(n, MotorSpec{});
-  in.current_index.assign(n, -1);
-  const std::vector<JointSpec>& joints = plant.arm().joints;
-  for (int j = 0; j < n && j < static_cast<int>(joints.size()); ++j) {
-    if (const MotorSpec& mo = in.dc[j] = joints[j].motor; mo.active()) {
-      const std::string who = "joints[" + std::to_string(j) + "].motor: ";
-      check_motor(mo, who);
-      if (const ActuatorSpec& a = joints[j].actuator; a.delay > 0.0 || a.lag > 0.0 || a.joint_stiffness > 0.0)
-        throw InputError(who + "a motor and an actuator delay, lag or joint spring on one joint are not modelled together "
-                               "(a current drive's loop lag is motor.current_lag; the amplifier's dead band is actuator.dead_zone)");
-      if ((mo.command == MotorCommand::Current && mo.current_lag > 0.0) || (mo.command == MotorCommand::Voltage && mo.inductance > 0.0))
-        in.current_index[j] = in.nx++;
-    }
-    const ActuatorSpec& a = in.act[j] = joints[j].actuator;
-    if (a.lag > 0.0) in.lag_index[j] = in.nx++;
-    if (a.joint_stiffness > 0.0) {
-      if (!(a.motor_inertia > 0.0)) throw InputError("joints[" + std::to_string(j) + "].actuator: joint_stiffness needs motor_inertia > 0");
-      in.motor_index[j] = in.nx, in.nx += 2;
-    }
-    if (a.delay != in.act[0].delay)
-      throw InputError("joints[" + std::to_string(j) + "].actuator.delay: every joint must have the same delay");
-  }
-  in.delay = in.act.empty() ? 0.0 : in.act[0].delay;
+  in.drive = &drive;
+  in.nx = drive.states();
+  in.delay = drive.delay();
   if (in.delay > 0.0 && controller)
     throw InputError("joints[0].actuator.delay: a delay acts on the open-loop input only; remove the controller or the delay");
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(in.nx);
@@ -369,9 +273,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   const auto de = sized(s.initial.delta, ne, "initial.delta"), ded = sized(s.initial.delta_dot, ne, "initial.delta_dot");
   for (int j = 0; j < n; ++j) x0(j) = th[j], x0(nq + j) = thd[j];
   for (int k = 0; k < ne; ++k) x0(n + k) = de[k], x0(nq + n + k) = ded[k];
-  for (int j = 0; j < n; ++j)  // the gearbox spring starts relaxed, the motor turning with the hub
-    if (const int m = in.motor_index[j]; m >= 0)
-      x0(m) = plant.joint_angle(j, x0.head(nq)), x0(m + 1) = plant.joint_rate(j, x0.head(nq), x0.segment(nq, nq));
+  drive.initial_state(x0);  // the gearbox springs relaxed, the motors turning with the hubs
 
   // ---- input, sensors, controller -----------------------------------------------------------------
   const InputSignal input(s.input, n);
@@ -433,15 +335,15 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // limit on a motor's
   bool any_motor_limit = false;
   for (int j = 0; j < n; ++j)
-    any_motor_limit |= in.dc[j].active() && (in.dc[j].command == MotorCommand::Current ? in.dc[j].current_limit : in.dc[j].voltage_limit) > 0.0;
+    any_motor_limit |= drive.motor(j).active() && (drive.motor(j).command == MotorCommand::Current ? drive.motor(j).current_limit : drive.motor(j).voltage_limit) > 0.0;
   if (!opt.torque_limit.empty() || any_motor_limit) {
     const std::vector<double> lim = opt.torque_limit.empty() ? std::vector<double>(n, std::numeric_limits<double>::infinity())
                                                              : sized(opt.torque_limit, n, "simulate.torque_limit");
     in.limit = Eigen::Map<const Eigen::VectorXd>(lim.data(), n);
     if (!(in.limit.array() > 0.0).all()) throw InputError("simulate.torque_limit: every limit must be > 0 N m");
     for (int j = 0; j < n; ++j)
-      if (in.dc[j].active()) {
-        const double m = in.dc[j].command == MotorCommand::Current ? in.dc[j].current_limit : in.dc[j].voltage_limit;
+      if (const MotorSpec& mo = drive.motor(j); mo.active()) {
+        const double m = mo.command == MotorCommand::Current ? mo.current_limit : mo.voltage_limit;
         in.limit(j) = m > 0.0 ? m : std::numeric_limits<double>::infinity();
       }
     in.demand = Eigen::VectorXd::Zero(n);
@@ -455,15 +357,14 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
 
   // ---- the path: exact discretisation where the plant between events is linear time-invariant under a held
   // torque, else CVODE ------------------------------------------------------------------------------------
-  const std::string why_not = exact_discretisation_blocker(plant, s, controller);
+  const std::string why_not = exact_discretisation_blocker(plant, drive, s, controller);
   if (opt.method == SimulationMethod::Exact && !why_not.empty())
     throw InputError("simulate.method: exact does not apply here: " + why_not);
   const bool exact = opt.method != SimulationMethod::Cvode && why_not.empty();
   Eigen::MatrixXd A_lin, B_lin;
   if (exact) {
     const Linearization lin = linearize(plant, Eigen::VectorXd::Zero(nq));  // exact: the plant is linear
-    A_lin = lin.A;
-    B_lin = lin.B;
+    drive.linear_model(lin.A, lin.B, A_lin, B_lin);
   }
   // (Φ, Γ) per interval length (a handful: the sample period, the output period and their remainders)
   std::vector<std::pair<double, std::pair<Eigen::MatrixXd, Eigen::MatrixXd>>> flows;

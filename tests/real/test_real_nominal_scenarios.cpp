@@ -62,4 +62,34 @@ TEST(RealNominalScenarios, Asen2003RotflexFromTheLabsParameters) {
   EXPECT_LT(nrmse, 0.1);
 }
 
+// Its voltage drive has no limit, so the plant between the loop's 1 kHz samples is linear and flexsim advances it by
+// the exact discretisation (sim/drive_chain.hpp): equal to CVODE BDF at rtol 1e-13, atol 1e-18 within 1e-8 of each
+// channel's range over its first 2 s (the sensors unrounded here: CVODE's round-off would flip a logger's digit).
+TEST(RealNominalScenarios, Asen2003RotflexAdvancesExactly) {
+  const std::string path = test::source_dir() + "/data/scenarios/real/asen2003-rotflex.yaml";
+  if (!std::filesystem::exists(recording_of(path))) GTEST_SKIP() << "no " << recording_of(path);
+  Scenario s = load_scenario(path);
+  s.simulate.duration = 2.0;
+  for (SensorSpec& sen : s.sensors) sen.resolution = 0.0;
+  const SimulationResult exact = simulate(s);
+  EXPECT_TRUE(exact.stats.exact) << exact.stats.exact_blocker;
+  Scenario tight = s;
+  tight.simulate.method = SimulationMethod::Cvode;
+  tight.simulate.rtol = 1e-13;
+  tight.simulate.atol = 1e-18;
+  const SimulationResult cvode = simulate(tight);
+  ASSERT_EQ(exact.table.rows(), cvode.table.rows());
+  double worst = 0.0;
+  for (std::size_t c = 1; c < exact.table.columns.size(); ++c) {
+    double range = 0.0, diff = 0.0;
+    for (std::size_t r = 0; r < cvode.table.rows(); ++r) {
+      range = std::max(range, std::abs(cvode.table.columns[c][r]));
+      diff = std::max(diff, std::abs(exact.table.columns[c][r] - cvode.table.columns[c][r]));
+    }
+    if (range > 0.0) worst = std::max(worst, diff / range);
+  }
+  RecordProperty("worst_relative_difference", std::to_string(worst));
+  EXPECT_LT(worst, 1e-8);
+}
+
 }  // namespace flexlink

@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/error.hpp"
+#include "flexlink/sim/drive_chain.hpp"
 #include "flexlink/io/run.hpp"
 #include "support/paths.hpp"
 
@@ -78,6 +80,95 @@ TEST(ExactDiscretisation, SaysWhyItDoesNotApply) {
   c.simulate.duration = 0.05;
   c.controller.rate = 0.0;
   EXPECT_EQ(simulate(c).stats.exact_blocker, "a continuous controller acts inside the right-hand side");
+}
+
+// default.yaml without its Coulomb friction (so the plant is linear), with a drive on its joint.
+Scenario with_drive(const ActuatorSpec& actuator, const MotorSpec& motor) {
+  Scenario s = load_scenario(scenario_path("default.yaml"));
+  s.arm.joints[0].friction.coulomb = 0.0;
+  s.arm.joints[0].actuator = actuator;
+  s.arm.joints[0].motor = motor;
+  s.simulate.duration = 1.0;
+  return s;
+}
+ActuatorSpec lag_and_spring() {
+  ActuatorSpec a;
+  a.lag = 0.002;             // T_a [s]
+  a.joint_stiffness = 20.0;  // k [N m/rad], with J_m: a 100 rad/s motor-against-link mode
+  a.motor_inertia = 2e-3;    // (at 2e-4 with a 10 ms lag the PD on the motor's encoder is unstable)
+  return a;
+}
+MotorSpec voltage_motor() {
+  MotorSpec m;
+  m.torque_constant = 0.05, m.back_emf = 0.05, m.resistance = 2.0, m.inductance = 2e-3, m.gear_ratio = 10.0;
+  m.command = MotorCommand::Voltage;  // L/R = 1 ms; the PD's kp 1 V/rad
+  return m;
+}
+
+TEST(ExactDiscretisation, LinearDrivesAdvanceExactly) {
+  // The drive chain (sim/drive_chain.hpp) on the exact path: an actuator lag into a gearbox spring to a motor inertia
+  // (encoder on the motor), and a DC motor's voltage drive with its armature inductance and back-EMF, each under
+  // default.yaml's 1 kHz PD — against CVODE BDF at rtol 1e-13, atol 1e-18: within 1e-8 of each channel's range over
+  // the first second.
+  for (const auto& [label, s] : {std::pair<const char*, Scenario>{"lag_and_spring", with_drive(lag_and_spring(), MotorSpec{})},
+                                 std::pair<const char*, Scenario>{"voltage_motor", with_drive(ActuatorSpec{}, voltage_motor())}}) {
+    const SimulationResult exact = simulate(s);
+    EXPECT_TRUE(exact.stats.exact) << label << ": " << exact.stats.exact_blocker;
+    EXPECT_LT(exact.q().col(0).cwiseAbs().maxCoeff(), 1.0) << label << ": the loop must be stable (set point 0.5 rad), else the comparison means nothing";
+    Scenario tight = s;
+    tight.simulate.method = SimulationMethod::Cvode;
+    tight.simulate.rtol = 1e-13;
+    tight.simulate.atol = 1e-18;
+    const SimulationResult cvode = simulate(tight);
+    ASSERT_FALSE(cvode.stats.exact);
+    ASSERT_EQ(exact.table.rows(), cvode.table.rows());
+    std::string which;
+    const double d = worst_channel_difference(exact.table, cvode.table, &which);
+    char shown[64];
+    std::snprintf(shown, sizeof shown, "%.3g (%s)", d, which.c_str());
+    RecordProperty(std::string(label) + "_worst_relative_difference", shown);
+    EXPECT_LT(d, 1e-8) << label << ": " << which;
+  }
+}
+
+TEST(ExactDiscretisation, TheDrivesLinearModelIsItsRightHandSide) {
+  // DriveChain::linear_model reads the drive off its own nonlinear functions; A x + B u must be the simulator's
+  // right-hand side (plant forward dynamics under the drive's joint torque, the drive's rates) at a random state and
+  // command, to 1e-12 of its size.
+  for (const Scenario& s : {with_drive(lag_and_spring(), MotorSpec{}), with_drive(ActuatorSpec{}, voltage_motor())}) {
+    const auto plant = make_plant(s.arm);
+    const DriveChain drive(*plant);
+    ASSERT_EQ(drive.nonlinearity(), "");
+    const int nq = plant->dofs(), nx = drive.states();
+    const Linearization lin = linearize(*plant, Eigen::VectorXd::Zero(nq));
+    Eigen::MatrixXd A, B;
+    drive.linear_model(lin.A, lin.B, A, B);
+    ASSERT_EQ(A.rows(), nx);
+    std::srand(5);
+    const Eigen::VectorXd x = Eigen::VectorXd::Random(nx), u = Eigen::VectorXd::Random(1);
+    Eigen::VectorXd xd = Eigen::VectorXd::Zero(nx), tau(1), qdd(nq);
+    drive.joint_torques(x.data(), u, tau);
+    plant->forward_dynamics(x.head(nq), x.segment(nq, nq), tau, qdd);
+    xd.head(nq) = x.segment(nq, nq);
+    xd.segment(nq, nq) = qdd;
+    drive.drive_rates(x.data(), u, xd.data());
+    EXPECT_LT((A * x + B * u - xd).norm(), 1e-12 * xd.norm()) << xd.transpose();
+  }
+}
+
+TEST(ExactDiscretisation, NamesTheDriveThatIsNotLinear) {
+  ActuatorSpec backlash = lag_and_spring();
+  backlash.backlash = 1e-3;
+  EXPECT_EQ(simulate(with_drive(backlash, MotorSpec{})).stats.exact_blocker, "the gearbox backlash is nonlinear");
+  ActuatorSpec dead_zone;
+  dead_zone.dead_zone = 1e-3;
+  EXPECT_EQ(simulate(with_drive(dead_zone, MotorSpec{})).stats.exact_blocker, "the dead zone is nonlinear");
+  MotorSpec limited = voltage_motor();
+  limited.current_limit = 1.0;
+  EXPECT_EQ(simulate(with_drive(ActuatorSpec{}, limited)).stats.exact_blocker, "the motor's current limit is nonlinear");
+  MotorSpec volts = voltage_motor();
+  volts.voltage_limit = 5.0;  // a limit on the held command keeps the chain linear between samples
+  EXPECT_TRUE(simulate(with_drive(ActuatorSpec{}, volts)).stats.exact);
 }
 
 }  // namespace

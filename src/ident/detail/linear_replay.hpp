@@ -12,6 +12,7 @@
 #include "flexlink/ident/recording.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/dynamics/plant.hpp"
+#include "flexlink/sim/drive_chain.hpp"
 
 namespace flexlink::detail {
 
@@ -58,8 +59,8 @@ class LinearReplay {
   Scenario model_;
   std::shared_ptr<const Recording> rec_;
   std::unique_ptr<Plant> plant_;
-  int nq_ = 0, nx_ = 0, lag_ = -1, motor_ = -1;
-  double k_spring_ = 0.0;
+  std::unique_ptr<DriveChain> drive_;  // of *plant_
+  int nq_ = 0, nx_ = 0;
   long delay_samples_ = 0;
   bool closed_loop_ = false;
   int substeps_ = 1;       // closed loop: the PD's samples per recording sample (Φ, Γ over Ts / substeps_)
