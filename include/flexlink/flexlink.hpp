@@ -23,6 +23,7 @@
 #include "flexlink/dynamics/coordinate_partition.hpp"
 #include "flexlink/dynamics/discretize.hpp"
 #include "flexlink/dynamics/linear_link.hpp"
+#include "flexlink/dynamics/linear_system.hpp"
 #include "flexlink/dynamics/linearize.hpp"
 #include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/dynamics/one_link.hpp"
@@ -43,6 +44,7 @@
 #include "flexlink/control/tip_regulation.hpp"
 #include "flexlink/control/two_time_scale.hpp"
 
+#include "flexlink/sim/drive_chain.hpp"
 #include "flexlink/sim/input_signal.hpp"
 #include "flexlink/sim/nominal.hpp"
 #include "flexlink/sim/setup.hpp"

@@ -49,11 +49,11 @@ LinearLinkModel linear_link_model(const BeamModes& modes, const std::vector<doub
   return lm;
 }
 
-StateSpace hub_state_space(const BeamModes& modes, const std::vector<double>& zeta) {
+LinearSystem hub_state_space(const BeamModes& modes, const std::vector<double>& zeta) {
   if (modes.parameters().base != BeamBase::Hub) throw InputError("hub_state_space: needs unconstrained modes (6.46)");
   const int n = modes.size(), nx = 2 * (n + 1);
   const LinearLinkModel lm = linear_link_model(modes, zeta);
-  StateSpace ss;
+  LinearSystem ss;
   ss.A = Eigen::MatrixXd::Zero(nx, nx);
   ss.b = Eigen::VectorXd::Zero(nx);
   ss.c = Eigen::RowVectorXd::Zero(nx);

@@ -14,7 +14,9 @@
 #include <sstream>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "flexlink/dynamics/transfer.hpp"
 #include "flexlink/modes/beam_modes.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
@@ -722,13 +724,6 @@ std::string solver_name(const OptimalOptions& o) {
   return "?";
 }
 
-std::string number(double x) {
-  std::ostringstream s;
-  s.precision(5);
-  s << x;
-  return s.str();
-}
-
 }  // namespace
 
 const char* to_string(OptimalObjective o) {
@@ -763,15 +758,8 @@ LinearPlanningModel linear_planning_model(const OneLinkPlant& plant) {
                        "spring); remove joints[0].actuator to plan");
   }
   const LinearLinkModel& lm = plant.linear_model();
-  const int nq = plant.dofs();
-  const Eigen::LLT<Eigen::MatrixXd> llt(lm.M);
   LinearPlanningModel m;
-  m.A = Eigen::MatrixXd::Zero(2 * nq, 2 * nq);
-  m.A.topRightCorner(nq, nq).setIdentity();
-  m.A.bottomLeftCorner(nq, nq) = -llt.solve(lm.K);
-  m.A.bottomRightCorner(nq, nq) = -llt.solve(lm.D);
-  m.b = Eigen::VectorXd::Zero(2 * nq);
-  m.b.tail(nq) = llt.solve(lm.B);
+  static_cast<LinearSystem&>(m) = torque_system(plant, TransferOutput{});
   m.hub = lm.B;  // B = (1, φ'(0)ᵀ)ᵀ: the torque's work rate is the hub rate
   m.J = lm.M(0, 0);
   return m;
@@ -941,8 +929,8 @@ OptimalPlan optimal_plan(const OneLinkPlant& plant, const OptimalOptions& o) {
                            std::to_string(s.iterations) + (o.solver == OptimalSolver::Ipopt ? " iterations" : " evaluations");
   std::string hint;
   if (o.tau_max > 0.0 && !min_time) {
-    hint = "; with |tau| <= " + number(o.tau_max) + " N m the rigid body alone needs T >= " + number(T_rigid) +
-           " s (13), and T = " + number(o.duration) + " s was asked";
+    hint = "; with |tau| <= " + format_number(o.tau_max, 5) + " N m the rigid body alone needs T >= " + format_number(T_rigid, 5) +
+           " s (13), and T = " + format_number(o.duration, 5) + " s was asked";
   }
   if (s.infeasible) throw InputError(what + ": the problem is infeasible" + hint);
   if (s.converged && o.solver != OptimalSolver::Ipopt && s.u.size() == N + 1 && s.u.allFinite()) {
@@ -952,7 +940,7 @@ OptimalPlan optimal_plan(const OneLinkPlant& plant, const OptimalOptions& o) {
     for (int k = 0; k < N; ++k) xe = fc.Phi * xe + fc.G0 * s.u(k) + fc.G1 * s.u(k + 1);
     const double off = (xe - p.x_end).cwiseAbs().maxCoeff();
     if (!(off < 1e-5))
-      throw InputError(what + ": the end constraints cannot be met (off by " + number(off) +
+      throw InputError(what + ": the end constraints cannot be met (off by " + format_number(off, 5) +
                        " of the warm start's state magnitudes): the problem looks infeasible" + hint);
   }
   if (s.u.size() != N + 1 || !s.u.allFinite() || !(s.T > 0.0))
@@ -967,7 +955,7 @@ OptimalPlan optimal_plan(const OneLinkPlant& plant, const OptimalOptions& o) {
   for (int k = 0; k < N; ++k) x.col(k + 1) = f.Phi * x.col(k) + f.G0 * tau[k] + f.G1 * tau[k + 1];
   info.end_state_error = (x.col(N) - x_end).cwiseQuotient(S).cwiseAbs().maxCoeff();
   if (!s.converged || !(info.end_state_error < 1e-5))
-    throw OptimizationError(what + " (end state off by " + number(info.end_state_error) +
+    throw OptimizationError(what + " (end state off by " + format_number(info.end_state_error, 5) +
                                 " of the warm start's state magnitudes)" + hint,
                             s.status);
   switch (o.objective) {

@@ -6,21 +6,11 @@
 
 #include "flexlink/dynamics/linear_link.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
+#include "support/arms.hpp"
 
 using namespace flexlink;
 
 namespace {
-BeamParameters deluca_panzer(bool clamped = false, double Jp = 0.0) {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  p.tip_inertia = Jp;
-  p.base = clamped ? BeamBase::Clamped : BeamBase::Hub;
-  return p;
-}
 // The inertia matrix a Lagrangian of (θ, δ) gives from the modal integrals (6.79) and the payload (6.65),
 // linearised at δ = 0: an independent route to (6.47)/(6.52).
 Eigen::MatrixXd lagrangian_inertia(const BeamModes& m) {
@@ -48,7 +38,7 @@ Eigen::VectorXd generalized_eigenvalues(const Eigen::MatrixXd& K, const Eigen::M
 TEST(LinearLink, ClosedFormMatchesModalIntegrals) {
   for (bool clamped : {false, true})
     for (double Jp : {0.0, 5e-4}) {
-      const BeamModes m(deluca_panzer(clamped, Jp), 6);
+      const BeamModes m(test::deluca_panzer_beam(clamped, Jp), 6);
       const LinearLinkModel lm = linear_link_model(m);
       const Eigen::MatrixXd H = lagrangian_inertia(m);
       EXPECT_LT((lm.M - H).cwiseAbs().maxCoeff(), 1e-10 * lm.J) << "clamped = " << clamped << ", J_p = " << Jp;
@@ -57,7 +47,7 @@ TEST(LinearLink, ClosedFormMatchesModalIntegrals) {
 
 // (6.47) is a change of coordinates of (6.46): its frequencies are exactly 0 and the ω_i (1e-10).
 TEST(LinearLink, UnconstrainedModelKeepsExactFrequencies) {
-  const BeamModes m(deluca_panzer(), 5);
+  const BeamModes m(test::deluca_panzer_beam(), 5);
   const LinearLinkModel lm = linear_link_model(m);
   const Eigen::VectorXd ev = generalized_eigenvalues(lm.K, lm.M);
   EXPECT_NEAR(ev(0), 0.0, 1e-10);
@@ -67,10 +57,10 @@ TEST(LinearLink, UnconstrainedModelKeepsExactFrequencies) {
 // (6.52) "displays a slightly different pattern of eigenvalues": its ω_1 is above the exact one, and
 // the Rayleigh-Ritz error falls as constrained modes are added (below 1e-3 with 8 modes).
 TEST(LinearLink, ConstrainedModelConvergesToUnconstrainedFrequencies) {
-  const BeamModes exact(deluca_panzer(), 3);
+  const BeamModes exact(test::deluca_panzer_beam(), 3);
   double previous = 1e9;
   for (int n : {1, 2, 4, 8}) {
-    const BeamModes m(deluca_panzer(true), n);
+    const BeamModes m(test::deluca_panzer_beam(true), n);
     const LinearLinkModel lm = linear_link_model(m);
     const double w1 = std::sqrt(generalized_eigenvalues(lm.K, lm.M)(1));
     const double err = w1 / exact.omega(0) - 1.0;
@@ -84,8 +74,8 @@ TEST(LinearLink, ConstrainedModelConvergesToUnconstrainedFrequencies) {
 // (6.48)-(6.50), corrected: A has eigenvalues 0, 0, ±jω_i; and c (sI − A)⁻¹ b equals the modal sum
 // 1/(J s²) + Σ k_i²/(s² + ω_i²) of (6.44)-(6.45) with θ = α + Σ k_i v_i, to 1e-12 relative.
 TEST(LinearLink, StateSpaceTransferFunction) {
-  const BeamModes m(deluca_panzer(), 4);
-  const StateSpace ss = hub_state_space(m);
+  const BeamModes m(test::deluca_panzer_beam(), 4);
+  const LinearSystem ss = hub_state_space(m);
   const LinearLinkModel lm = linear_link_model(m);
   Eigen::EigenSolver<Eigen::MatrixXd> es(ss.A);
   std::vector<double> im;

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "flexlink/dynamics/linear_system.hpp"
 #include "flexlink/modes/beam_modes.hpp"
 
 namespace flexlink {
@@ -27,16 +28,9 @@ struct LinearLinkModel {
 LinearLinkModel linear_link_model(const BeamModes& modes, const std::vector<double>& damping_ratio = {},
                                   double joint_viscous = 0.0);
 
-//! State-space triple (6.48)-(6.50).
-struct StateSpace {
-  Eigen::MatrixXd A;
-  Eigen::VectorXd b;
-  Eigen::RowVectorXd c;
-};
-
 //! (6.48)-(6.50) for unconstrained modes in x = (α, v, α̇, v̇), output the hub angle θ = α + Σ k_i v_i
 //! (6.43). Two entries of the printed (6.50) are corrected: A(3,1) is 0, not −1/I_t (α̈ = u/I_t has no
 //! restoring term, (6.44)), and cᵀ = (1, kᵀ, 0, 0), not (1, 0, 0, 0), since the hub angle is (6.43).
-StateSpace hub_state_space(const BeamModes& unconstrained_modes, const std::vector<double>& damping_ratio = {});
+LinearSystem hub_state_space(const BeamModes& unconstrained_modes, const std::vector<double>& damping_ratio = {});
 
 }  // namespace flexlink

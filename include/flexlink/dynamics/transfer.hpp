@@ -11,17 +11,11 @@
 #include <complex>
 #include <vector>
 
+#include "flexlink/dynamics/linear_system.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/modes/beam_modes.hpp"
 
 namespace flexlink {
-
-//! A single-input single-output linear system ẋ = A x + b u, y = c x.
-struct LinearSystem {
-  Eigen::MatrixXd A;
-  Eigen::VectorXd b;
-  Eigen::RowVectorXd c;
-};
 
 //! G(s) = gain · Π(s − z_i) / Π(s − p_i).
 struct TransferFunction {

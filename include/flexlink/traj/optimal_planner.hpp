@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "flexlink/dynamics/linear_system.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/traj/flat_output.hpp"
@@ -78,11 +79,9 @@ struct OptimalSolveInfo {
   double seconds = 0.0;               //!< wall time of the solve
 };
 
-//! The linear model ẋ = A x + b τ the planner uses, x = (q, q̇) of the plant's (M, D, K, B), and the hub-angle
-//! row: hub angle = hubᵀq (θ + φ'(0)ᵀδ).
-struct LinearPlanningModel {
-  Eigen::MatrixXd A;
-  Eigen::VectorXd b;
+//! The linear model ẋ = A x + b τ the planner uses: torque_system() of the hub angle, x = (q, q̇) of the plant's
+//! (M, D, K, B), y = c x the hub angle; its coordinates' row hub (hub angle = hubᵀq = θ + φ'(0)ᵀδ).
+struct LinearPlanningModel : LinearSystem {
   Eigen::VectorXd hub;
   double J = 0.0;  //!< M_θθ, the rigid inertia of seed 003 (13)
 };
