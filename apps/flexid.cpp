@@ -8,8 +8,10 @@
 #include "flexlink/ident/identify_report.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/parse.hpp"
+#include "flexlink/format.hpp"
 
 namespace {
+using flexlink::format_number;
 
 const char* kUsage =
     "usage: flexid --recording REC.csv --input COLUMN --output COLUMN[,COLUMN...] --out DIR\n"
@@ -22,13 +24,6 @@ const char* kUsage =
     "feedthrough term. Prints the modes with 95 % intervals (from refits on the recording's four quarters);\n"
     "writes DIR/identification.json and DIR/response.csv (measured and fitted responses, coherence).\n"
     "Exit codes: 0 success, 1 failure while running, 2 bad input.\n";
-
-std::string num(double x) {
-  std::ostringstream o;
-  o.precision(6);
-  o << x;
-  return o.str();
-}
 
 }  // namespace
 
@@ -72,8 +67,8 @@ int main(int argc, char** argv) {
     const double Ts = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
     for (std::size_t k = 1; k < t.size(); ++k)
       if (!(std::abs(t[k] - t[k - 1] - Ts) <= 1e-3 * Ts))
-        throw InputError(recording + ": row " + std::to_string(k + 2) + ", column 't': step " + num(t[k] - t[k - 1]) +
-                         " s where the recording's mean is " + num(Ts) + " s (identification needs uniform sampling)");
+        throw InputError(recording + ": row " + std::to_string(k + 2) + ", column 't': step " + format_number(t[k] - t[k - 1]) +
+                         " s where the recording's mean is " + format_number(Ts) + " s (identification needs uniform sampling)");
     const std::vector<double>& u = column(input);
     for (std::size_t k = 0; k < u.size(); ++k)
       if (!std::isfinite(u[k]))

@@ -11,6 +11,7 @@
 #include "flexlink/truth/truth_two_link.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "flexlink/io/run.hpp"
+#include "flexlink/format.hpp"
 
 static const char* kUsage =
     "usage: flexrecord SCENARIO.yaml [--effect NAME:param=value,...]... [--seed N] [--duration S] [--rate HZ]\n"
@@ -45,6 +46,7 @@ static const char* kUsage =
     "Exit codes: 0 success, 1 failure while running (reported with the simulated time), 2 bad input.\n";
 
 namespace {
+using flexlink::format_number;
 
 double positive_number(const std::string& flag, const std::string& text) {
   const flexlink::ParsedReal r = flexlink::parse_real(text);
@@ -53,55 +55,18 @@ double positive_number(const std::string& flag, const std::string& text) {
   return r.value;
 }
 
-std::string fmt(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", x);
-  return buf;
-}
-
 // "8" or "8, 1": one value per joint
 std::string list(const std::vector<double>& v) {
   std::string s;
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v[i]);
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i], 4);
   return s;
 }
 
-// "coulomb_friction (torque 0.02, velocity 0.01)" for each effect set
+// "coulomb_friction (torque 0.02 N m, velocity 0.01 rad/s); …" for the effects set
 std::string describe(const flexlink::TruthEffects& fx) {
-  std::ostringstream o;
-  auto item = [&](const std::string& s) { o << (o.tellp() > 0 ? "; " : "") << s; };
-  auto channels = [&](const char* name, const std::map<std::string, double>& m) {
-    if (m.empty()) return;
-    std::string s = std::string(name) + " (";
-    bool first = true;
-    for (const auto& [c, v] : m) s += (first ? "" : ", ") + c + " " + fmt(v), first = false;
-    item(s + ")");
-  };
-  if (fx.coulomb_friction.torque != 0.0)
-    item("coulomb_friction (torque " + fmt(fx.coulomb_friction.torque) + " N m, velocity " +
-         fmt(fx.coulomb_friction.velocity) + " rad/s)");
-  if (fx.viscous_friction.coefficient != 0.0)
-    item("viscous_friction (coefficient " + fmt(fx.viscous_friction.coefficient) + " N m s/rad)");
-  if (fx.stiction.torque != 0.0)
-    item("stiction (torque " + fmt(fx.stiction.torque) + " N m above Coulomb, velocity " + fmt(fx.stiction.velocity) +
-         " rad/s)");
-  if (fx.structural_damping.ratio != 0.0) item("structural_damping (ratio " + fmt(fx.structural_damping.ratio) + ")");
-  if (fx.payload_mass.mass != 0.0 || fx.payload_mass.inertia != 0.0)
-    item("payload_mass (mass " + fmt(fx.payload_mass.mass) + " kg, inertia " + fmt(fx.payload_mass.inertia) + " kg m^2)");
-  if (fx.gravity.tilt != 0.0) item("gravity (tilt " + fmt(fx.gravity.tilt) + " rad)");
-  if (fx.actuator_lag.time_constant != 0.0) item("actuator_lag (time_constant " + fmt(fx.actuator_lag.time_constant) + " s)");
-  if (fx.time_delay.delay != 0.0) item("time_delay (delay " + fmt(fx.time_delay.delay) + " s)");
-  if (fx.joint_compliance.stiffness != 0.0)
-    item("joint_compliance (stiffness " + fmt(fx.joint_compliance.stiffness) + " N m/rad, motor_inertia " +
-         (fx.joint_compliance.motor_inertia > 0.0 ? fmt(fx.joint_compliance.motor_inertia) + " kg m^2" : "default") + ")");
-  if (fx.backlash.gap != 0.0) item("backlash (gap " + fmt(fx.backlash.gap) + " rad)");
-  if (fx.dead_zone.width != 0.0) item("dead_zone (width " + fmt(fx.dead_zone.width) + " N m)");
-  if (fx.stiffness_error.factor != 1.0) item("stiffness_error (factor " + fmt(fx.stiffness_error.factor) + ")");
-  channels("sensor_gain", fx.sensor_gain);
-  channels("sensor_bias", fx.sensor_bias);
-  channels("noise", fx.noise);
-  channels("quantisation", fx.quantisation);
-  return o.tellp() > 0 ? o.str() : "none";
+  std::string s;
+  for (const auto& [name, text] : fx.set()) s += (s.empty() ? "" : "; ") + name + " (" + text + ")";
+  return s.empty() ? "none" : s;
 }
 
 }  // namespace
@@ -127,7 +92,7 @@ int main(int argc, char** argv) {
       else if (a == "--elements") {
         const double e = positive_number(a, flexlink::app::option_value(args, i));
         if (e != std::floor(e) || e < 20 || e > 400)
-          throw flexlink::InputError("option --elements: " + fmt(e) + " should be an integer in [20, 400]");
+          throw flexlink::InputError("option --elements: " + format_number(e, 4) + " should be an integer in [20, 400]");
         opt.elements = static_cast<int>(e);
       } else if (a == "--no-noise") noise = false;
       else if (a == "--true-rate") opt.rate_from_encoder = false;
@@ -169,8 +134,8 @@ int main(int argc, char** argv) {
     o << "Recorded '" << scenario.name << "' on the truth plant: " << (two ? "two links of " : "") << elements
       << " Hermite elements" << (two ? " each" : "") << ", geometrically nonlinear (" << (two ? "free-joint" : "free-hub")
       << " modes";
-    for (std::size_t j = 0; j < w.size(); ++j) o << (j ? ", " : " ") << fmt(w[j] / (2.0 * M_PI));
-    o << " Hz; modes above " << fmt(cutoff / (2.0 * M_PI)) << " Hz damped). Effects: " << describe(fx)
+    for (std::size_t j = 0; j < w.size(); ++j) o << (j ? ", " : " ") << format_number(w[j] / (2.0 * M_PI), 4);
+    o << " Hz; modes above " << format_number(cutoff / (2.0 * M_PI), 4) << " Hz damped). Effects: " << describe(fx)
       << ". Noise: " << (noise ? "kind defaults" : "off") << (fx.noise.empty() ? "" : " (and as set)") << ", seed "
       << opt.seed << ". Input: ";
     const bool pd = scenario.controller.kind == flexlink::ControllerKind::JointPd;
@@ -183,12 +148,12 @@ int main(int argc, char** argv) {
     if (pd)
       o << "; joint PD on the measured encoder" << (opt.rate_from_encoder ? "" : " and the true rate") << " (kp "
         << list(scenario.controller.kp) << ", kd " << list(scenario.controller.kd) << ", "
-        << (scenario.controller.rate > 0.0 ? "sampled at " + fmt(scenario.controller.rate) + " Hz" : "sampled at the output rate")
+        << (scenario.controller.rate > 0.0 ? "sampled at " + format_number(scenario.controller.rate, 4) + " Hz" : "sampled at the output rate")
         << ")";
     const double rate = opt.output_rate > 0.0 ? opt.output_rate : scenario.simulate.output_rate;
-    o << ". CVODE BDF (rtol " << fmt(opt.rtol) << "): " << rec.steps << " steps, " << rec.restarts << " restarts, "
-      << rec.jacobian_evaluations << " Jacobians in " << fmt(seconds) << " s. " << rec.table.rows() << " rows at "
-      << fmt(rate) << " Hz (";
+    o << ". CVODE BDF (rtol " << format_number(opt.rtol, 4) << "): " << rec.steps << " steps, " << rec.restarts << " restarts, "
+      << rec.jacobian_evaluations << " Jacobians in " << format_number(seconds, 4) << " s. " << rec.table.rows() << " rows at "
+      << format_number(rate, 4) << " Hz (";
     for (std::size_t c = 0; c < rec.table.names.size(); ++c) o << (c ? ", " : "") << rec.table.names[c];
     o << ") written to " << (out == "-" ? "stdout" : out) << (truth_out.empty() ? "" : ", the noise-free truth to " + truth_out)
       << ".";

@@ -3,9 +3,10 @@
 /// One exception hierarchy for the whole library. Apps map InputError to exit code 2 and every other
 /// Error (a failure while running, e.g. a solver that gives up) to exit code 1.
 
-#include <cstdio>
 #include <stdexcept>
 #include <string>
+
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 
@@ -24,16 +25,11 @@ class InputError : public Error {
 //! A numerical failure while running (integrator, factorisation); the message carries the simulated time.
 class SolverError : public Error {
  public:
-  SolverError(const std::string& message, double time) : Error(message + " at t = " + format(time) + " s"), time_(time) {}
+  SolverError(const std::string& message, double time) : Error(message + " at t = " + format_number(time, 9) + " s"), time_(time) {}
   //! Simulated time [s] at which the failure happened.
   double time() const { return time_; }
 
  private:
-  static std::string format(double t) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%.9g", t);
-    return buf;
-  }
   double time_;
 };
 

@@ -5,14 +5,14 @@
 #include <cmath>
 
 #include "flexlink/error.hpp"
+#include "flexlink/format.hpp"
 #include "control/detail/harmonics.hpp"
-#include "detail/format.hpp"
 
 namespace flexlink {
 
 Exosystem::Exosystem(double period, Eigen::VectorXd offset, Eigen::MatrixXd cos_terms, Eigen::MatrixXd sin_terms)
     : period_(period), y0_(std::move(offset)), a_(std::move(cos_terms)), b_(std::move(sin_terms)) {
-  if (!(period_ > 0.0) || !std::isfinite(period_)) throw InputError("exosystem: the period must be > 0 s, got " + detail::num(period_));
+  if (!(period_ > 0.0) || !std::isfinite(period_)) throw InputError("exosystem: the period must be > 0 s, got " + format_number(period_));
   if (y0_.size() < 1) throw InputError("exosystem: needs at least one output");
   if (a_.cols() != y0_.size() || b_.cols() != y0_.size() || a_.rows() != b_.rows())
     throw InputError("exosystem: the cosine and sine terms must be harmonics × outputs (" + std::to_string(y0_.size()) +
@@ -64,7 +64,7 @@ Exosystem fourier_fit(const std::function<void(double, Eigen::Ref<Eigen::VectorX
   Eigen::VectorXd v(outputs);
   for (int j = 0; j < samples; ++j) {
     y(period * j / samples, v);
-    if (!v.allFinite()) throw InputError("fourier_fit: the profile is not finite at t = " + detail::num(period * j / samples));
+    if (!v.allFinite()) throw InputError("fourier_fit: the profile is not finite at t = " + format_number(period * j / samples));
     Y.row(j) = v.transpose();
   }
   const double pi = 3.14159265358979323846;

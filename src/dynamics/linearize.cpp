@@ -10,6 +10,7 @@
 #include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/dynamics/one_link.hpp"
 #include "flexlink/error.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
@@ -148,9 +149,8 @@ Linearization linearize(const Plant& plant, const Eigen::VectorXd& q_d, double t
   const Eigen::VectorXd residual = L.Bt * L.u_d - g - Kq;
   const double size = g.norm() + Kq.norm();
   if (ne > 0 && residual.tail(ne).norm() > tolerance * size + 1e-300) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.3g of %.3g", residual.tail(ne).norm(), size);
-    throw InputError(std::string("linearize: q_d is not an equilibrium (flexible-equation residual ") + buf +
+    throw InputError("linearize: q_d is not an equilibrium (flexible-equation residual " + format_number(residual.tail(ne).norm(), 3) +
+                     " of " + format_number(size, 3) +
                      "); take q_d = static_equilibrium(plant, θ_d), the static deflection (6.86)");
   }
   L.H.resize(nq, nq);

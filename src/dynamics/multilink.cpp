@@ -7,17 +7,14 @@
 #include "flexlink/error.hpp"
 #include "flexlink/modes/make_basis.hpp"
 #include "flexlink/modes/quadrature.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
 
 std::string format_vector(const VecRef& v) {
   std::string s = "(";
-  char buf[32];
-  for (Eigen::Index i = 0; i < v.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%s%.6g", i ? ", " : "", v(i));
-    s += buf;
-  }
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v(i));
   return s + ")";
 }
 

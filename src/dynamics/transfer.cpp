@@ -7,6 +7,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/parse.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 
@@ -72,11 +73,7 @@ TransferOutput parse_transfer_output(const std::string& text, double length) {
     if (r.status != NumberStatus::Ok)
       throw InputError("transfer output '" + text + "': X must be a number (point:X, X in metres)");
     if (!(out.x > 0.0) || out.x > length)
-    {
-      char buf[64];
-      std::snprintf(buf, sizeof buf, "%.10g", length);
-      throw InputError("transfer output '" + text + "': X = " + num + " m must lie in (0, " + buf + "] (the link)");
-    }
+      throw InputError("transfer output '" + text + "': X = " + num + " m must lie in (0, " + format_number(length, 10) + "] (the link)");
     return out;
   }
   throw InputError("transfer output '" + text + "': expected hub, tip or point:X");

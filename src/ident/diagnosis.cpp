@@ -14,7 +14,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/io/run.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 #include "ident/detail/linear_replay.hpp"
 #include "ident/detail/diagnosis_locate.hpp"
 #include "ident/detail/replay_problem.hpp"
@@ -261,12 +261,12 @@ std::string not_a_finding(const CandidateFit& c) {
     for (std::size_t k = 0; k < c.effects[e].params.size(); ++k) {
       const EffectParameter& p = c.effects[e].params[k];
       if (c.at_bound[e][k])
-        return p.name + " ended at a bound of its search (" + detail::num(p.lower) + " to " + detail::num(p.upper) +
+        return p.name + " ended at a bound of its search (" + format_number(p.lower) + " to " + format_number(p.upper) +
                (p.unit.empty() ? "" : " " + p.unit) + "), so it is not a finding";
       const auto [lo, hi] = c.interval[e][k];
       if (k == 0 && lo <= p.null && p.null <= hi)
-        return "its 95 % interval of " + p.name + " (" + detail::num(lo) + " to " + detail::num(hi) +
-               ") contains the value without the effect (" + detail::num(p.null) + "), so it is not a finding";
+        return "its 95 % interval of " + p.name + " (" + format_number(lo) + " to " + format_number(hi) +
+               ") contains the value without the effect (" + format_number(p.null) + "), so it is not a finding";
     }
   return "";
 }
@@ -277,17 +277,17 @@ std::string evidence_text(const CandidateFit& f, const std::vector<ResidualWindo
   if (!f.failure.empty()) return "its replay failed, so it was rejected: " + f.failure;
   std::string caveat = not_a_finding(f);
   if (!caveat.empty()) caveat += "; ";
-  std::string s = caveat + "its first-order sensitivity explains " + detail::num(std::round(1000.0 * std::max(0.0, f.screening)) / 10.0) +
+  std::string s = caveat + "its first-order sensitivity explains " + format_number(std::round(1000.0 * std::max(0.0, f.screening)) / 10.0) +
                   " % of the nominal training residual; the fit lowers the held-out NRMSE from " +
-                  detail::num(f.heldout_before) + " to " + detail::num(f.heldout_after) + " (ΔBIC " +
-                  detail::num(std::round(f.delta_bic)) + ")";
+                  format_number(f.heldout_before) + " to " + format_number(f.heldout_after) + " (ΔBIC " +
+                  format_number(std::round(f.delta_bic)) + ")";
   if (!windows.empty())
-    s += "; the nominal residual is largest in " + detail::num(windows[0].start) + "-" + detail::num(windows[0].end) +
-         " s (" + windows[0].what + ", " + detail::num(std::round(100.0 * windows[0].share)) + " % of it)";
+    s += "; the nominal residual is largest in " + format_number(windows[0].start) + "-" + format_number(windows[0].end) +
+         " s (" + windows[0].what + ", " + format_number(std::round(100.0 * windows[0].share)) + " % of it)";
   for (const SpectralFinding& sp : spectral)
     if (sp.what.find("shifted") != std::string::npos || sp.what.find("extra") != std::string::npos ||
         sp.what.find("faster") != std::string::npos) {
-      s += "; " + sp.channel + ": " + sp.what + " (" + detail::num(sp.measured_hz) + " Hz measured)";
+      s += "; " + sp.channel + ": " + sp.what + " (" + format_number(sp.measured_hz) + " Hz measured)";
       break;
     }
   return s;
@@ -349,8 +349,8 @@ void check_uniform(const Recording& r) {
   for (std::size_t k = 0; k + 1 < r.t.size(); ++k) {
     const double dt = r.t[k + 1] - r.t[k];
     if (std::abs(dt - T) > 1e-6 * T)
-      throw InputError(r.path + ": row " + std::to_string(k + 3) + ", column 't': " + detail::num(r.t[k + 1]) + " s follows " +
-                       detail::num(r.t[k]) + " s, a step of " + detail::num(dt) + " s where the others are " + detail::num(T) +
+      throw InputError(r.path + ": row " + std::to_string(k + 3) + ", column 't': " + format_number(r.t[k + 1]) + " s follows " +
+                       format_number(r.t[k]) + " s, a step of " + format_number(dt) + " s where the others are " + format_number(T) +
                        " s: the diagnosis needs uniform sampling; give the missing rows back (their sensor cells may be empty: missing samples)");
   }
 }
@@ -443,9 +443,9 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       if (nominal.sensors[c].kind == SensorKind::JointAngle) worst = std::max(worst, P.nrmse(nominal_sim, c, 2));
     if (worst > opt.divergence_nrmse) {
       mode = ReplayMode::MultipleShooting;
-      D.replay_reason = "the open-loop replay drifted away (joint-angle NRMSE " + detail::num(worst) + " > " +
-                        detail::num(opt.divergence_nrmse) + "), so the recording is replayed in segments of " +
-                        detail::num(opt.segment_duration) + " s, each started from the measured state";
+      D.replay_reason = "the open-loop replay drifted away (joint-angle NRMSE " + format_number(worst) + " > " +
+                        format_number(opt.divergence_nrmse) + "), so the recording is replayed in segments of " +
+                        format_number(opt.segment_duration) + " s, each started from the measured state";
     }
   }
   if (mode == ReplayMode::MultipleShooting) {
@@ -635,7 +635,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       left += (total[k] - done[k]) * mean;
     }
     return " [" + std::to_string(done[0] + done[1]) + "/" + std::to_string(candidates.size()) + ", " +
-           detail::num(std::round(elapsed())) + " s, about " + detail::num(std::round(left / nt)) + " s left]";
+           format_number(std::round(elapsed())) + " s, about " + format_number(std::round(left / nt)) + " s left]";
   };
   auto worker = [&]() {
     for (std::size_t n = next++; n < candidates.size(); n = next++) {
@@ -667,7 +667,7 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
         const std::string when = timing(i, std::chrono::duration<double>(std::chrono::steady_clock::now() - t_fit).count());
         if (opt.progress)
           opt.progress("fitted " + candidates[i].name() + (candidates[i].sensor.empty() ? "" : "(" + candidates[i].sensor + ")") +
-                       ": held-out NRMSE " + detail::num(fits[i].heldout_before) + " -> " + detail::num(fits[i].heldout_after) +
+                       ": held-out NRMSE " + format_number(fits[i].heldout_before) + " -> " + format_number(fits[i].heldout_after) +
                        " (" + std::to_string(fits[i].evaluations) + " replays)" + when);
       } catch (const Error& e) {
         // a model the integrator cannot replay is a rejected candidate, not a failed diagnosis
@@ -755,8 +755,8 @@ Diagnosis diagnose(const Scenario& nominal, const Recording& recording, const Di
       pair.significant = pair.heldout_after <= (1.0 - opt.min_heldout_gain) * best.heldout_after && dbic < -opt.bic_threshold && credible(pair);
       if (opt.progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);
-        opt.progress("fitted " + pair.name() + ": held-out NRMSE " + detail::num(pair.heldout_after) + " (" +
-                     std::to_string(pair.evaluations) + " replays) [pair, " + detail::num(std::round(elapsed())) + " s]");
+        opt.progress("fitted " + pair.name() + ": held-out NRMSE " + format_number(pair.heldout_after) + " (" +
+                     std::to_string(pair.evaluations) + " replays) [pair, " + format_number(std::round(elapsed())) + " s]");
       }
       pairs.push_back(pair);
     }

@@ -3,8 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "detail/format.hpp"
 #include "ident/detail/hann_spectrum.hpp"
+
+#include "flexlink/format.hpp"
 
 namespace flexlink::detail {
 
@@ -104,7 +105,7 @@ std::vector<SpectralFinding> locate_spectra(const ReplayProblem& P, const Channe
         f.model_hz = best->hz;
         f.model_decay = best->width;
         const double shift = (m.hz - best->hz) / best->hz;
-        f.what = std::abs(shift) > 0.01 ? "resonance shifted by " + detail::num(100.0 * shift) + " %"
+        f.what = std::abs(shift) > 0.01 ? "resonance shifted by " + format_number(100.0 * shift) + " %"
                                         : "resonance where the model has it";
         if (m.width > 1.5 * best->width + 1e-9) f.what += "; decays faster than the model";
       } else {

@@ -4,7 +4,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/dynamics/plant.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 
@@ -73,8 +73,8 @@ void Effect::apply(Scenario& s, const std::vector<double>& p) const {
     throw InputError(name() + ": " + std::to_string(p.size()) + " parameter values for " + std::to_string(params.size()));
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!(p[i] >= params[i].lower && p[i] <= params[i].upper))
-      throw InputError(name() + "." + params[i].name + " = " + detail::num(p[i]) + " outside [" +
-                       detail::num(params[i].lower) + ", " + detail::num(params[i].upper) + "]");
+      throw InputError(name() + "." + params[i].name + " = " + format_number(p[i]) + " outside [" +
+                       format_number(params[i].lower) + ", " + format_number(params[i].upper) + "]");
   ArmSpec& arm = s.arm;
   JointSpec& joint = arm.joints.at(0);
   LinkSpec& last = arm.links.back();

@@ -6,47 +6,36 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
+#include "flexlink/format.hpp"
 #include "ident/detail/json.hpp"
 
 namespace fs = std::filesystem;
 
 namespace flexlink {
 
-namespace {
-
-std::string number(double x) {  // JSON: null for what is not a number
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream o;
-  o.precision(6);
-  o << x;
-  return o.str();
-}
-
-}  // namespace
-
 std::string identification_json(const Identification& id, const std::string& recording, const std::string& input) {
   using detail::json_quoted;
   std::ostringstream js;
   js << "{\"recording\": " << json_quoted(recording) << ", \"input\": " << json_quoted(input)
-     << ", \"sample_period\": " << number(id.model.sample_period) << ", \"modes_chosen\": " << id.modes.size() << ",\n \"orders\": [";
+     << ", \"sample_period\": " << json_number(id.model.sample_period) << ", \"modes_chosen\": " << id.modes.size() << ",\n \"orders\": [";
   for (std::size_t i = 0; i < id.orders.size(); ++i) {
     const OrderCandidate& o = id.orders[i];
-    js << (i ? ", " : "") << "{\"modes\": " << o.modes << ", \"pairs\": " << o.pairs << ", \"train\": " << number(o.train)
-       << ", \"heldout\": " << number(o.heldout) << ", \"delta_bic\": " << number(o.delta_bic) << ", \"kept\": " << (o.kept ? "true" : "false") << "}";
+    js << (i ? ", " : "") << "{\"modes\": " << o.modes << ", \"pairs\": " << o.pairs << ", \"train\": " << json_number(o.train)
+       << ", \"heldout\": " << json_number(o.heldout) << ", \"delta_bic\": " << json_number(o.delta_bic) << ", \"kept\": " << (o.kept ? "true" : "false") << "}";
   }
   js << "],\n \"modes\": [";
   for (std::size_t i = 0; i < id.modes.size(); ++i) {
     const IdentifiedMode& m = id.modes[i];
-    js << (i ? ",\n  " : "\n  ") << "{\"frequency_hz\": " << number(m.frequency) << ", \"frequency_interval95\": [" << number(m.frequency_low)
-       << ", " << number(m.frequency_high) << "], \"damping_ratio\": " << number(m.damping) << ", \"damping_interval95\": ["
-       << number(m.damping_low) << ", " << number(m.damping_high) << "], \"static_gain\": {";
+    js << (i ? ",\n  " : "\n  ") << "{\"frequency_hz\": " << json_number(m.frequency) << ", \"frequency_interval95\": [" << json_number(m.frequency_low)
+       << ", " << json_number(m.frequency_high) << "], \"damping_ratio\": " << json_number(m.damping) << ", \"damping_interval95\": ["
+       << json_number(m.damping_low) << ", " << json_number(m.damping_high) << "], \"static_gain\": {";
     for (std::size_t j = 0; j < id.outputs.size() && j < m.gain.size(); ++j)
-      js << (j ? ", " : "") << json_quoted(id.outputs[j]) << ": " << number(m.gain[j]);
+      js << (j ? ", " : "") << json_quoted(id.outputs[j]) << ": " << json_number(m.gain[j]);
     js << "}}";
   }
   js << "],\n \"real_poles_per_s\": [";
-  for (std::size_t i = 0; i < id.real_poles.size(); ++i) js << (i ? ", " : "") << number(id.real_poles[i]);
-  js << "], \"residual_peak_hz\": " << number(id.residual_peak_hz) << ", \"residual_peak_share\": " << number(id.residual_peak_share) << "}\n";
+  for (std::size_t i = 0; i < id.real_poles.size(); ++i) js << (i ? ", " : "") << json_number(id.real_poles[i]);
+  js << "], \"residual_peak_hz\": " << json_number(id.residual_peak_hz) << ", \"residual_peak_share\": " << json_number(id.residual_peak_share) << "}\n";
   return js.str();
 }
 
@@ -71,18 +60,18 @@ std::string identification_summary(const Identification& id) {
   std::ostringstream o;
   o << id.modes.size() << " mode" << (id.modes.size() == 1 ? "" : "s") << " chosen (held-out error";
   for (const OrderCandidate& c : id.orders)
-    o << " N=" << c.modes << (c.pairs != c.modes ? " (" + std::to_string(c.pairs) + " pairs)" : "") << ": " << number(c.heldout)
+    o << " N=" << c.modes << (c.pairs != c.modes ? " (" + std::to_string(c.pairs) + " pairs)" : "") << ": " << json_number(c.heldout)
       << (c.kept ? " kept" : "");
   o << "; 1 = the error of the estimate itself)\n";
   for (std::size_t i = 0; i < id.modes.size(); ++i) {
     const IdentifiedMode& m = id.modes[i];
     const bool iv = std::isfinite(m.frequency_low);
-    o << "  mode " << i + 1 << ": " << number(m.frequency) << " Hz"
-      << (iv ? " (95 % " + number(m.frequency_low) + " to " + number(m.frequency_high) + ")" : "") << ", damping ratio " << number(m.damping)
-      << (iv ? " (95 % " + number(m.damping_low) + " to " + number(m.damping_high) + ")" : " (no interval: not found in all four quarters of the recording)")
+    o << "  mode " << i + 1 << ": " << json_number(m.frequency) << " Hz"
+      << (iv ? " (95 % " + json_number(m.frequency_low) + " to " + json_number(m.frequency_high) + ")" : "") << ", damping ratio " << json_number(m.damping)
+      << (iv ? " (95 % " + json_number(m.damping_low) + " to " + json_number(m.damping_high) + ")" : " (no interval: not found in all four quarters of the recording)")
       << "\n";
   }
-  o << "  residual: largest at " << number(id.residual_peak_hz) << " Hz (" << number(100.0 * id.residual_peak_share)
+  o << "  residual: largest at " << json_number(id.residual_peak_hz) << " Hz (" << json_number(100.0 * id.residual_peak_share)
     << " % of the remaining weighted error)\n";
   return o.str();
 }

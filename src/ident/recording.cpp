@@ -8,7 +8,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/io/run.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 
@@ -42,7 +42,7 @@ void set_aside(const std::string& name, std::vector<double>& c, std::vector<std:
     if (runs < 3 || at < min_total) continue;
     for (double& v : c)
       if (v == rail) v = kNaN;
-    notes.push_back(name + ": " + std::to_string(at) + " samples at its " + (rail == lo ? "minimum " : "maximum ") + detail::num(rail) +
+    notes.push_back(name + ": " + std::to_string(at) + " samples at its " + (rail == lo ? "minimum " : "maximum ") + format_number(rail) +
                     " in " + std::to_string(runs) + " runs: saturated, excluded from the fit");
   }
 }
@@ -116,10 +116,10 @@ Recording load_recording(const std::string& path, const Scenario& scenario, cons
     for (int m = 0; m < plant->basis(l).size(); ++m) {
       const double f = plant->basis(l).omega(m) / (2.0 * M_PI);
       if (f > nyquist)
-        throw InputError(path + ": sampled at " + detail::num(1.0 / r.sample_period) + " Hz (Nyquist " + detail::num(nyquist) +
+        throw InputError(path + ": sampled at " + format_number(1.0 / r.sample_period) + " Hz (Nyquist " + format_number(nyquist) +
                          " Hz), too coarse for the scenario's mode " + std::to_string(m + 1) + " of link " + std::to_string(l + 1) +
-                         " at " + detail::num(f) + " Hz: lower links[" + std::to_string(l) + "].modes.count to " +
-                         std::to_string(m) + " or record above " + detail::num(2.0 * f) + " Hz");
+                         " at " + format_number(f) + " Hz: lower links[" + std::to_string(l) + "].modes.count to " +
+                         std::to_string(m) + " or record above " + format_number(2.0 * f) + " Hz");
     }
   // A recorded command beyond its drive's limit: the replay clips it, as the amplifier does
   for (std::size_t j = 0; j < r.inputs.size() && j < scenario.arm.joints.size(); ++j) {
@@ -132,8 +132,8 @@ Recording load_recording(const std::string& path, const Scenario& scenario, cons
       if (std::abs(v) > limit) ++over, peak = std::max(peak, std::abs(v));
     if (over)
       r.notes.push_back(r.input_names[j] + ": " + std::to_string(over) + " samples of the recorded command exceed joints[" + std::to_string(j) +
-                        "].motor." + (m.command == MotorCommand::Current ? "current_limit " : "voltage_limit ") + detail::num(limit) +
-                        (m.command == MotorCommand::Current ? " A" : " V") + " (peak " + detail::num(peak) + "); the model's drive clips them");
+                        "].motor." + (m.command == MotorCommand::Current ? "current_limit " : "voltage_limit ") + format_number(limit) +
+                        (m.command == MotorCommand::Current ? " A" : " V") + " (peak " + format_number(peak) + "); the model's drive clips them");
   }
   return r;
 }

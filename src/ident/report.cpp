@@ -12,6 +12,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
 #include "flexlink/version.hpp"
+#include "flexlink/format.hpp"
 #include "ident/detail/hann_spectrum.hpp"
 #include "ident/detail/json.hpp"
 
@@ -19,13 +20,6 @@ namespace fs = std::filesystem;
 
 namespace flexlink {
 namespace {
-
-std::string num(double x, int digits = 6) {
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream o;
-  o << std::setprecision(digits) << x;
-  return o.str();
-}
 
 std::string fixed(double x, int decimals) {
   if (!std::isfinite(x)) return "—";
@@ -56,7 +50,7 @@ std::string values_text(const CandidateFit& c) {
       const EffectParameter& p = c.effects[e].params[k];
       const std::string unit = p.unit.empty() ? "" : " " + p.unit;
       s += (s.empty() ? "" : "; ") + (c.effects.size() > 1 ? c.effects[e].name() + "." : std::string()) + p.name + " " +
-           num(c.values[e][k], 3) + unit + ", 95 % " + num(c.interval[e][k].first, 3) + " to " + num(c.interval[e][k].second, 3);
+           json_number(c.values[e][k], 3) + unit + ", 95 % " + json_number(c.interval[e][k].first, 3) + " to " + json_number(c.interval[e][k].second, 3);
     }
   return s;
 }
@@ -74,19 +68,19 @@ std::string candidate_json(const CandidateFit& c, const std::string& indent) {
       first = false;
     }
     for (std::size_t k = 0; k < eff.params.size(); ++k) {
-      o << (first ? "" : ", ") << q(prefix + eff.params[k].name) << ": " << num(c.values[e][k], 8);
-      u << (u.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": " << num(c.uncertainty[e][k], 3);
-      iv << (iv.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": [" << num(c.interval[e][k].first, 4) << ", "
-         << num(c.interval[e][k].second, 4) << "]";
+      o << (first ? "" : ", ") << q(prefix + eff.params[k].name) << ": " << json_number(c.values[e][k], 8);
+      u << (u.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": " << json_number(c.uncertainty[e][k], 3);
+      iv << (iv.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name) << ": [" << json_number(c.interval[e][k].first, 4) << ", "
+         << json_number(c.interval[e][k].second, 4) << "]";
       if (c.at_bound[e][k]) ab << (ab.tellp() > 0 ? ", " : "") << q(prefix + eff.params[k].name);
       first = false;
     }
   }
   o << "}, \"uncertainty\": {" << u.str() << "}, \"interval95\": {" << iv.str() << "}, \"at_bound\": [" << ab.str()
     << "], \"evidence\": " << q(c.evidence)
-    << ", \"nrmse_before\": " << num(c.nrmse_before) << ", \"nrmse_after\": " << num(c.nrmse_after)
-    << ", \"heldout_nrmse_before\": " << num(c.heldout_before) << ", \"heldout_nrmse_after\": " << num(c.heldout_after)
-    << ", \"delta_bic\": " << num(c.delta_bic) << ", \"screening\": " << num(c.screening, 4)
+    << ", \"nrmse_before\": " << json_number(c.nrmse_before) << ", \"nrmse_after\": " << json_number(c.nrmse_after)
+    << ", \"heldout_nrmse_before\": " << json_number(c.heldout_before) << ", \"heldout_nrmse_after\": " << json_number(c.heldout_after)
+    << ", \"delta_bic\": " << json_number(c.delta_bic) << ", \"screening\": " << json_number(c.screening, 4)
     << ", \"significant\": " << (c.significant ? "true" : "false") << ", \"replays\": " << c.evaluations << "}";
   return o.str();
 }
@@ -167,13 +161,13 @@ std::string svg_plot(const std::string& title, const std::string& xlabel, const 
   if (logy) yt = log_ticks(y0, y1);
   if (yt.size() < 2) {
     yt.clear();
-    for (double v : nice_ticks(y0, y1)) yt.emplace_back(v, logy ? "1e" + num(v, 2) : num(v, 3));
+    for (double v : nice_ticks(y0, y1)) yt.emplace_back(v, logy ? "1e" + json_number(v, 2) : json_number(v, 3));
   }
   for (const auto& [yv, text] : yt)
     o << "<text x='" << L - 6 << "' y='" << Y(yv) + 4 << "' text-anchor='end'>" << text << "</text>\n<line x1='" << L
       << "' x2='" << W - R << "' y1='" << Y(yv) << "' y2='" << Y(yv) << "' stroke='#eee'/>\n";
   for (double xv : nice_ticks(x0, x1, 8))
-    o << "<text x='" << X(xv) << "' y='" << H - B + 14 << "' text-anchor='middle'>" << num(xv, 4) << "</text>\n<line x1='"
+    o << "<text x='" << X(xv) << "' y='" << H - B + 14 << "' text-anchor='middle'>" << json_number(xv, 4) << "</text>\n<line x1='"
       << X(xv) << "' x2='" << X(xv) << "' y1='" << H - B << "' y2='" << H - B + 4 << "' stroke='#888'/>\n";
   o << "<text x='" << L << "' y='" << T - 10 << "' font-size='13' font-weight='bold'>" << escape_html(title) << "</text>\n";
   o << "<text x='" << (L + W - R) / 2 << "' y='" << H - 6 << "' text-anchor='middle'>" << escape_html(xlabel) << "</text>\n";
@@ -249,14 +243,14 @@ std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recor
   std::ostringstream o;
   o << "{\n  \"flexlink_version\": " << q(FLEXLINK_VERSION_STRING) << ",\n  \"scenario\": " << q(nominal.path)
     << ",\n  \"recording\": " << q(rec.path) << ",\n  \"samples\": " << rec.samples()
-    << ",\n  \"sample_period\": " << num(rec.sample_period) << ",\n  \"replay\": " << q(to_string(d.replay))
+    << ",\n  \"sample_period\": " << json_number(rec.sample_period) << ",\n  \"replay\": " << q(to_string(d.replay))
     << ",\n  \"replay_reason\": " << q(d.replay_reason) << ",\n  \"verdict\": " << q(d.verdict) << ",\n  \"channels\": [";
   for (std::size_t c = 0; c < d.channels.size(); ++c)
     o << (c ? ", " : "") << "{\"name\": " << q(d.channels[c]) << ", \"missing\": " << d.missing[c]
-      << ", \"nrmse_nominal\": " << num(d.channel_nrmse_before[c])
-      << ", \"nrmse_fitted\": " << num(d.selected.empty() ? d.channel_nrmse_before[c] : d.selected[0].channel_nrmse_after[c])
-      << ", \"heldout_nominal\": " << num(d.channel_heldout_before[c])
-      << ", \"heldout_fitted\": " << num(d.selected.empty() ? d.channel_heldout_before[c] : d.selected[0].channel_heldout_after[c]) << "}";
+      << ", \"nrmse_nominal\": " << json_number(d.channel_nrmse_before[c])
+      << ", \"nrmse_fitted\": " << json_number(d.selected.empty() ? d.channel_nrmse_before[c] : d.selected[0].channel_nrmse_after[c])
+      << ", \"heldout_nominal\": " << json_number(d.channel_heldout_before[c])
+      << ", \"heldout_fitted\": " << json_number(d.selected.empty() ? d.channel_heldout_before[c] : d.selected[0].channel_heldout_after[c]) << "}";
   o << "],\n  \"effects\": [\n";
   for (std::size_t i = 0; i < d.selected.size(); ++i) o << candidate_json(d.selected[i], "    ") << (i + 1 < d.selected.size() ? ",\n" : "\n");
   o << "  ],\n  \"candidates\": [\n";
@@ -264,18 +258,18 @@ std::string report_json(const Diagnosis& d, const Scenario& nominal, const Recor
     o << candidate_json(d.candidates[i], "    ") << (i + 1 < d.candidates.size() ? ",\n" : "\n");
   o << "  ],\n  \"windows\": [";
   for (std::size_t i = 0; i < d.windows.size(); ++i)
-    o << (i ? ", " : "") << "{\"start\": " << num(d.windows[i].start) << ", \"end\": " << num(d.windows[i].end)
-      << ", \"share\": " << num(d.windows[i].share, 4) << ", \"what\": " << q(d.windows[i].what) << "}";
+    o << (i ? ", " : "") << "{\"start\": " << json_number(d.windows[i].start) << ", \"end\": " << json_number(d.windows[i].end)
+      << ", \"share\": " << json_number(d.windows[i].share, 4) << ", \"what\": " << q(d.windows[i].what) << "}";
   o << "],\n  \"spectral\": [";
   for (std::size_t i = 0; i < d.spectral.size(); ++i) {
     const SpectralFinding& s = d.spectral[i];
-    o << (i ? ", " : "") << "{\"channel\": " << q(s.channel) << ", \"measured_hz\": " << num(s.measured_hz)
-      << ", \"model_hz\": " << (s.model_hz > 0 ? num(s.model_hz) : "null") << ", \"measured_bandwidth_hz\": " << num(s.measured_decay)
-      << ", \"model_bandwidth_hz\": " << (s.model_hz > 0 ? num(s.model_decay) : "null") << ", \"what\": " << q(s.what) << "}";
+    o << (i ? ", " : "") << "{\"channel\": " << q(s.channel) << ", \"measured_hz\": " << json_number(s.measured_hz)
+      << ", \"model_hz\": " << (s.model_hz > 0 ? json_number(s.model_hz) : "null") << ", \"measured_bandwidth_hz\": " << json_number(s.measured_decay)
+      << ", \"model_bandwidth_hz\": " << (s.model_hz > 0 ? json_number(s.model_decay) : "null") << ", \"what\": " << q(s.what) << "}";
   }
   o << "],\n  \"notes\": [";
   for (std::size_t i = 0; i < d.notes.size(); ++i) o << (i ? ", " : "") << q(d.notes[i]);
-  o << "],\n  \"run_time\": " << num(d.run_time, 4) << "\n}\n";
+  o << "],\n  \"run_time\": " << json_number(d.run_time, 4) << "\n}\n";
   return o.str();
 }
 
@@ -283,8 +277,8 @@ std::string verdict_line(const Diagnosis& d) {
   if (d.selected.empty()) return d.verdict;
   const CandidateFit& c = d.selected[0];
   const std::string v = values_text(c);
-  return d.verdict + " (" + v + (v.empty() ? "" : "; ") + "held-out NRMSE " + num(c.heldout_before) + " -> " +
-         num(c.heldout_after) + ")";
+  return d.verdict + " (" + v + (v.empty() ? "" : "; ") + "held-out NRMSE " + json_number(c.heldout_before) + " -> " +
+         json_number(c.heldout_after) + ")";
 }
 
 std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recording& rec) {
@@ -295,7 +289,7 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
        "td:first-child,th:first-child,td.t,th.t{text-align:left}td.t{white-space:normal}.nw{white-space:nowrap}.ok{color:#1a7f37;font-weight:bold}.miss{color:#b42318;font-weight:bold}"
        "tr.sig{background:#eef7ee}</style></head><body>\n";
   o << "<h1>flexdiag report</h1>\n<p>Scenario <code>" << escape_html(nominal.path) << "</code>, recording <code>"
-    << escape_html(rec.path) << "</code> (" << rec.samples() << " samples, one every " << num(rec.sample_period * 1e3, 4)
+    << escape_html(rec.path) << "</code> (" << rec.samples() << " samples, one every " << json_number(rec.sample_period * 1e3, 4)
     << " ms). Replay: <b>" << to_string(d.replay) << "</b> — " << escape_html(d.replay_reason) << ".</p>\n";
   for (const std::string& n : d.notes) o << "<p><b>Set aside:</b> " << escape_html(n) << ".</p>\n";
   o << "<p>Verdict: <span class='" << (d.selected.empty() ? "ok" : "miss") << "'>" << escape_html(d.verdict) << "</span>";
@@ -303,7 +297,7 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
     const CandidateFit& c = d.selected[0];
     o << " — ";
     const std::string v = values_text(c);
-    o << escape_html(v) << (v.empty() ? "" : "; ") << "held-out NRMSE " << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << ".<br><small>"
+    o << escape_html(v) << (v.empty() ? "" : "; ") << "held-out NRMSE " << json_number(c.heldout_before, 4) << " → " << json_number(c.heldout_after, 4) << ".<br><small>"
       << escape_html(c.evidence) << "</small>";
   }
   o << "</p>\n";
@@ -330,12 +324,12 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
   }
   o << "<h2>Where the nominal residual concentrates</h2>\n<table><tr><th>window [s]</th><th>share</th><th class='t'>what happens</th></tr>\n";
   for (std::size_t i = 0; i < std::min<std::size_t>(5, d.windows.size()); ++i)
-    o << "<tr><td>" << num(d.windows[i].start, 4) << " – " << num(d.windows[i].end, 4) << "</td><td>"
-      << num(100.0 * d.windows[i].share, 3) << " %</td><td class='t'>" << escape_html(d.windows[i].what) << "</td></tr>\n";
+    o << "<tr><td>" << json_number(d.windows[i].start, 4) << " – " << json_number(d.windows[i].end, 4) << "</td><td>"
+      << json_number(100.0 * d.windows[i].share, 3) << " %</td><td class='t'>" << escape_html(d.windows[i].what) << "</td></tr>\n";
   o << "</table>\n<h2>Spectral findings</h2>\n<table><tr><th>channel</th><th>measured [Hz]</th><th>model [Hz]</th><th class='t'>finding</th></tr>\n";
   for (const SpectralFinding& s : d.spectral)
-    o << "<tr><td>" << escape_html(s.channel) << "</td><td>" << num(s.measured_hz, 4) << "</td><td>"
-      << (s.model_hz > 0 ? num(s.model_hz, 4) : "—") << "</td><td class='t'>" << escape_html(s.what) << "</td></tr>\n";
+    o << "<tr><td>" << escape_html(s.channel) << "</td><td>" << json_number(s.measured_hz, 4) << "</td><td>"
+      << (s.model_hz > 0 ? json_number(s.model_hz, 4) : "—") << "</td><td class='t'>" << escape_html(s.what) << "</td></tr>\n";
   o << "</table>\n<h2>Candidates</h2>\n<p>Kept when the held-out NRMSE falls by at least 20 % and ΔBIC &lt; −10.</p>\n"
        "<table><tr><th>effect</th><th class='t'>parameters</th><th>screening</th><th>NRMSE train</th><th>NRMSE held out</th><th>ΔBIC</th><th>kept</th></tr>\n";
   for (const CandidateFit& c : d.candidates) {
@@ -343,14 +337,14 @@ std::string report_html(const Diagnosis& d, const Scenario& nominal, const Recor
     for (std::size_t e = 0; e < c.effects.size(); ++e) {
       if (!c.effects[e].sensor.empty()) o << escape_html(c.effects[e].sensor) << ": ";
       for (std::size_t k = 0; k < c.effects[e].params.size(); ++k)
-        o << "<span class='nw'>" << escape_html(c.effects[e].params[k].name) << " " << num(c.values[e][k], 4) << " "
+        o << "<span class='nw'>" << escape_html(c.effects[e].params[k].name) << " " << json_number(c.values[e][k], 4) << " "
           << escape_html(c.effects[e].params[k].unit) << "</span>" << (k + 1 < c.effects[e].params.size() ? ", " : " ");
     }
-    o << "</td><td>" << num(100.0 * std::max(0.0, c.screening), 3) << " %</td><td>" << num(c.nrmse_before, 4) << " → "
-      << num(c.nrmse_after, 4) << "</td><td>" << num(c.heldout_before, 4) << " → " << num(c.heldout_after, 4) << "</td><td>"
+    o << "</td><td>" << json_number(100.0 * std::max(0.0, c.screening), 3) << " %</td><td>" << json_number(c.nrmse_before, 4) << " → "
+      << json_number(c.nrmse_after, 4) << "</td><td>" << json_number(c.heldout_before, 4) << " → " << json_number(c.heldout_after, 4) << "</td><td>"
       << fixed(c.delta_bic, 1) << "</td><td>" << (c.significant ? "yes" : "no") << "</td></tr>\n";
   }
-  o << "</table>\n<p><small>flexlink " << FLEXLINK_VERSION_STRING << ", run time " << num(d.run_time, 3) << " s.</small></p>\n</body></html>\n";
+  o << "</table>\n<p><small>flexlink " << FLEXLINK_VERSION_STRING << ", run time " << json_number(d.run_time, 3) << " s.</small></p>\n</body></html>\n";
   return o.str();
 }
 

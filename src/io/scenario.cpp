@@ -21,6 +21,7 @@
 #include "flexlink/error.hpp"
 #include "flexlink/parse.hpp"
 #include "flexlink/sim/sensors.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
@@ -85,13 +86,6 @@ std::string describe(const YAML::Node& node) {
 }
 
 //! A computed number (a gap, an overlap) for messages: 6 significant digits, so 0.35 − 0.3 reads 0.05.
-std::string number(double x) {
-  std::ostringstream out;
-  out.precision(6);
-  out << x;
-  return out.str();
-}
-
 std::string lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -494,7 +488,7 @@ std::vector<LinkSection> Parser::link_sections(const Value& v, double length) co
   const std::vector<Value> entries = list(v);
   if (entries.empty()) fail(v, "expected at least one section {start, end, linear_density, flexural_rigidity}, got an empty list");
   const double tol = 1e-9 * length;  // ends written with the same digits are equal; this only absorbs rounding
-  const std::string cover = "sections must cover the link [0, " + number(length) + "] contiguously, in order";
+  const std::string cover = "sections must cover the link [0, " + format_number(length) + "] contiguously, in order";
   std::vector<LinkSection> out;
   for (std::size_t i = 0; i < entries.size(); ++i) {
     const Map map(*this, entries[i],
@@ -508,21 +502,21 @@ std::vector<LinkSection> Parser::link_sections(const Value& v, double length) co
     if (!(s.end > s.start)) fail(end, "must be > start (" + shown(start.node.Scalar()) + "), got " + shown(end.node.Scalar()));
     const double previous_end = i == 0 ? 0.0 : out.back().end;
     const std::string previous =
-        i == 0 ? "the joint (x = 0)" : index_path("sections", i - 1) + " (ends at " + number(previous_end) + ")";
+        i == 0 ? "the joint (x = 0)" : index_path("sections", i - 1) + " (ends at " + format_number(previous_end) + ")";
     const double gap = s.start - previous_end;
     if (gap > tol) {
-      fail(start, "gap of " + number(gap) + " m between " + previous + " and this section (starts at " +
+      fail(start, "gap of " + format_number(gap) + " m between " + previous + " and this section (starts at " +
                       shown(start.node.Scalar()) + "); " + cover);
     }
     if (gap < -tol) {
       fail(start, i == 0 ? "must be 0 (the joint), got " + shown(start.node.Scalar()) + "; " + cover
-                         : "overlaps " + previous + " by " + number(-gap) + " m; " + cover);
+                         : "overlaps " + previous + " by " + format_number(-gap) + " m; " + cover);
     }
     if (s.end > length + tol) {
-      fail(end, "lies " + number(s.end - length) + " m beyond the end of the link (length " + number(length) + ")");
+      fail(end, "lies " + format_number(s.end - length) + " m beyond the end of the link (length " + format_number(length) + ")");
     }
     if (i + 1 == entries.size() && s.end < length - tol) {
-      fail(end, "the last section ends " + number(length - s.end) + " m short of the tip (length " + number(length) +
+      fail(end, "the last section ends " + format_number(length - s.end) + " m short of the tip (length " + format_number(length) +
                     "); " + cover);
     }
     s.start = previous_end;  // snap: exactly contiguous from here on
@@ -544,10 +538,10 @@ std::vector<PointMass> Parser::point_masses(const Value& v, double length) const
     const Value& position = map.require("position", "distance from the joint in m");
     pm.position = real(position);
     if (!(pm.position > 0.0) || pm.position > length) {
-      fail(position, "must lie on the link, 0 < x <= " + number(length) + " m, got " + shown(position.node.Scalar()));
+      fail(position, "must lie on the link, 0 < x <= " + format_number(length) + " m, got " + shown(position.node.Scalar()));
     }
     if (!out.empty() && !(pm.position > out.back().position)) {
-      fail(position, "must be greater than the previous point mass's position (" + number(out.back().position) +
+      fail(position, "must be greater than the previous point mass's position (" + format_number(out.back().position) +
                          " m): positions increase along the link, got " + shown(position.node.Scalar()));
     }
     pm.mass = positive(map.require("mass", "in kg"));

@@ -5,17 +5,9 @@
 #include "flexlink/control/joint_pd.hpp"
 #include "flexlink/io/make_controller.hpp"
 #include "flexlink/io/run.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
-namespace {
-std::string fmt(double v) {
-  std::ostringstream o;
-  o.precision(4);
-  o << v;
-  return o.str();
-}
-}  // namespace
-
 namespace {
 // Contact: the method, each surface's start and reach, the makes and breaks, the force range.
 std::string contact_summary(const Plant& plant, const Scenario& s, const SimulationResult& r) {
@@ -103,7 +95,7 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
     if (c.holds())
       o << " (6.87 holds: lambda_min(K_P) " << c.kp_min << " and lambda_min(K) " << c.k_min << " > alpha " << c.alpha << ")";
     else
-      o << " (WARNING: 6.87 fails, " << (c.kp_min <= c.alpha ? "lambda_min(K_P) " + fmt(c.kp_min) : "lambda_min(K) " + fmt(c.k_min))
+      o << " (WARNING: 6.87 fails, " << (c.kp_min <= c.alpha ? "lambda_min(K_P) " + format_number(c.kp_min, 4) : "lambda_min(K) " + format_number(c.k_min, 4))
         << " <= alpha " << c.alpha << " of (6.83): global convergence to the set point is not guaranteed)";
   }
   // a motor's drive limit (current or voltage, the unit of its command)
@@ -132,7 +124,7 @@ std::string simulation_summary(const Plant& plant, const Scenario& s, const Simu
   if (r.stats.noisy_samples > 0) o << "; measurement noise on " << r.stats.noisy_samples << " controller samples";
   const CsvTable& t = r.table;
   if (r.stats.exact)
-    o << ". Advanced exactly (linear plant, held torque: the matrix exponential of each interval) over " << r.stats.steps
+    o << ". Advanced exactly (linear plant, held command: the matrix exponential of each interval) over " << r.stats.steps
       << " intervals. ";
   else
     o << ". Integrated with " << to_string(s.simulate.integrator) << " (rtol " << s.simulate.rtol << ", atol "

@@ -8,15 +8,10 @@
 #include <string>
 
 #include "flexlink/error.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
-
-std::string num9(double x) {  // 9 significant digits
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", x);
-  return buf;
-}
 
 bool finite_positive(double x) { return std::isfinite(x) && x > 0.0; }
 bool finite_nonnegative(double x) { return std::isfinite(x) && x >= 0.0; }
@@ -28,16 +23,16 @@ std::vector<LinkSection> checked_sections(const BeamParameters& p, const std::ve
   const std::string prefix = std::string(who) + ": ";
   auto fail = [&](const std::string& why) { throw InputError(prefix + why); };
   const double l = p.length;
-  if (!finite_positive(l)) fail("length = " + num9(l) + " should be > 0");
-  if (!finite_nonnegative(p.hub_inertia)) fail("hub inertia = " + num9(p.hub_inertia) + " should be >= 0");
-  if (!finite_nonnegative(p.tip_mass)) fail("tip mass = " + num9(p.tip_mass) + " should be >= 0");
-  if (!finite_nonnegative(p.tip_inertia)) fail("tip inertia = " + num9(p.tip_inertia) + " should be >= 0");
+  if (!finite_positive(l)) fail("length = " + format_number(l, 9) + " should be > 0");
+  if (!finite_nonnegative(p.hub_inertia)) fail("hub inertia = " + format_number(p.hub_inertia, 9) + " should be >= 0");
+  if (!finite_nonnegative(p.tip_mass)) fail("tip mass = " + format_number(p.tip_mass, 9) + " should be >= 0");
+  if (!finite_nonnegative(p.tip_inertia)) fail("tip inertia = " + format_number(p.tip_inertia, 9) + " should be >= 0");
   if (!std::isfinite(p.tip_first_moment) ||
       p.tip_first_moment * p.tip_first_moment > p.tip_mass * p.tip_inertia * (1 + 1e-12))
-    fail("tip first moment S = " + num9(p.tip_first_moment) + " needs S^2 <= M_p J_p (a real rigid body)");
+    fail("tip first moment S = " + format_number(p.tip_first_moment, 9) + " needs S^2 <= M_p J_p (a real rigid body)");
   if (sections.empty()) {
-    if (!finite_positive(p.linear_density)) fail("linear density = " + num9(p.linear_density) + " should be > 0");
-    if (!finite_positive(p.flexural_rigidity)) fail("EI = " + num9(p.flexural_rigidity) + " should be > 0");
+    if (!finite_positive(p.linear_density)) fail("linear density = " + format_number(p.linear_density, 9) + " should be > 0");
+    if (!finite_positive(p.flexural_rigidity)) fail("EI = " + format_number(p.flexural_rigidity, 9) + " should be > 0");
     return {LinkSection{0.0, l, p.linear_density, p.flexural_rigidity}};
   }
   const double tol = 1e-9 * l;
@@ -46,23 +41,23 @@ std::vector<LinkSection> checked_sections(const BeamParameters& p, const std::ve
     const LinkSection& s = out[i];
     const std::string name = "section " + std::to_string(i);
     if (!std::isfinite(s.start) || !std::isfinite(s.end) || !(s.end > s.start))
-      fail(name + " [" + num9(s.start) + ", " + num9(s.end) + "]: end should be > start");
+      fail(name + " [" + format_number(s.start, 9) + ", " + format_number(s.end, 9) + "]: end should be > start");
     if (!finite_positive(s.linear_density))
-      fail(name + ": linear density = " + num9(s.linear_density) + " should be > 0");
-    if (!finite_positive(s.flexural_rigidity)) fail(name + ": EI = " + num9(s.flexural_rigidity) + " should be > 0");
+      fail(name + ": linear density = " + format_number(s.linear_density, 9) + " should be > 0");
+    if (!finite_positive(s.flexural_rigidity)) fail(name + ": EI = " + format_number(s.flexural_rigidity, 9) + " should be > 0");
     const double previous_end = i == 0 ? 0.0 : out[i - 1].end;
     const std::string previous = i == 0 ? "the joint (x = 0)" : "section " + std::to_string(i - 1) + " (ends at " +
-                                                                     num9(previous_end) + ")";
+                                                                     format_number(previous_end, 9) + ")";
     const double gap = s.start - previous_end;
-    if (gap > tol) fail("gap of " + num9(gap) + " m between " + previous + " and " + name + " (starts at " + num9(s.start) + ")");
+    if (gap > tol) fail("gap of " + format_number(gap, 9) + " m between " + previous + " and " + name + " (starts at " + format_number(s.start, 9) + ")");
     if (gap < -tol)
-      fail(name + " (starts at " + num9(s.start) + ") overlaps " + previous + " by " + num9(-gap) + " m");
+      fail(name + " (starts at " + format_number(s.start, 9) + ") overlaps " + previous + " by " + format_number(-gap, 9) + " m");
     out[i].start = previous_end;  // snap: the sections are exactly contiguous from here on
   }
   const double over = out.back().end - l;
-  const std::string last = "section " + std::to_string(out.size() - 1) + " (ends at " + num9(out.back().end) + ")";
-  if (over < -tol) fail("gap of " + num9(-over) + " m between " + last + " and the tip (x = " + num9(l) + ")");
-  if (over > tol) fail(last + " extends " + num9(over) + " m beyond the tip (x = " + num9(l) + ")");
+  const std::string last = "section " + std::to_string(out.size() - 1) + " (ends at " + format_number(out.back().end, 9) + ")";
+  if (over < -tol) fail("gap of " + format_number(-over, 9) + " m between " + last + " and the tip (x = " + format_number(l, 9) + ")");
+  if (over > tol) fail(last + " extends " + format_number(over, 9) + " m beyond the tip (x = " + format_number(l, 9) + ")");
   out.back().end = l;
   for (std::size_t i = 0; i < out.size(); ++i)
     if (!(out[i].end > out[i].start)) fail("section " + std::to_string(i) + " has no length");
@@ -188,7 +183,7 @@ FemModes::FemModes(const FemParameters& p, int count) : p_(p) {
       ++rigid;
       continue;
     }
-    if (w2 < 0.0) throw Error("fem modes: negative eigenvalue ω² = " + num9(w2) + " (ill-conditioned data?)");
+    if (w2 < 0.0) throw Error("fem modes: negative eigenvalue ω² = " + format_number(w2, 9) + " (ill-conditioned data?)");
     Eigen::VectorXd z = scale.cwiseProduct(es.eigenvectors().col(i));
     if (pinned_tip) z = Z * z;
     Eigen::VectorXd v = T * z;  // nodal (w, w')

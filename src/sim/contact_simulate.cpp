@@ -10,7 +10,7 @@
 #include "flexlink/dynamics/coordinate_partition.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/sim/input_signal.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 #include "sim/detail/event_grid.hpp"
 #include "sim/detail/sundials.hpp"
 
@@ -496,12 +496,12 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
       const std::string who = "contact.surfaces[" + std::to_string(k) + "] '" + r.surf[k].name + "': ";
       if (s.contact.surfaces[static_cast<std::size_t>(k)].in_contact) {
         if (std::abs(g) > s.contact.tolerance)
-          throw InputError(who + "in_contact, but the tip starts " + num(std::abs(g)) + " m " +
-                           (g > 0.0 ? "in front of" : "behind") + " it (gap " + num(g) + " m, tolerance " +
-                           num(s.contact.tolerance) + " m)");
+          throw InputError(who + "in_contact, but the tip starts " + format_number(std::abs(g)) + " m " +
+                           (g > 0.0 ? "in front of" : "behind") + " it (gap " + format_number(g) + " m, tolerance " +
+                           format_number(s.contact.tolerance) + " m)");
         r.on[k] = 1;
       } else if (g < 0.0) {  // root finding sees the gap fall through 0, not a tip already past it
-        throw InputError(who + "the tip starts " + num(-g) + " m behind it (gap " + num(g) +
+        throw InputError(who + "the tip starts " + format_number(-g) + " m behind it (gap " + format_number(g) +
                          " m); move it off, or say in_contact: true");
       }
     }

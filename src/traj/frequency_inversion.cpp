@@ -9,14 +9,12 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
 
 using cd = std::complex<double>;
-
-using detail::num;
 
 }  // namespace
 
@@ -42,7 +40,7 @@ OutputTrajectory::OutputTrajectory(std::vector<Piece> pieces, double y_start) : 
   }
   y0_.push_back(y);
   yd0_.push_back(yd);
-  if (std::abs(yd) > 1e-10 * scale) throw InputError("desired trajectory: must end at rest (ẏ_d = " + num(yd) + " at the end)");
+  if (std::abs(yd) > 1e-10 * scale) throw InputError("desired trajectory: must end at rest (ẏ_d = " + format_number(yd) + " at the end)");
 }
 
 int OutputTrajectory::locate(double t, double& s) const {
@@ -69,7 +67,7 @@ double OutputTrajectory::value(double t, int k) const {
 
 OutputTrajectory smooth_rest_to_rest(double displacement, double T, int order, double start) {
   if (displacement == 0.0 || !std::isfinite(displacement)) throw InputError("trajectory.displacement: must be non-zero and finite");
-  if (!(T > 0.0) || !std::isfinite(T)) throw InputError("trajectory.duration: must be > 0, got " + num(T));
+  if (!(T > 0.0) || !std::isfinite(T)) throw InputError("trajectory.duration: must be > 0, got " + format_number(T));
   if (order < 1 || order > 20) throw InputError("desired trajectory: smoothstep order must be in [1, 20]");
   const Bernstein acc = Bernstein::smoothstep(order).derivative().derivative();
   std::vector<double> c = acc.coefficients();
@@ -105,7 +103,7 @@ FrequencyInversionPlan::FrequencyInversionPlan(const InversionModel& model, Outp
   n_ = nq - 1;
   if (n_ < 1 || model_.D.rows() != nq || model_.K.rows() != nq || model_.B.size() != nq || model_.c.size() != nq)
     throw InputError("frequency inversion: model sizes do not match (needs at least one flexible coordinate)");
-  if (!(tol > 0.0) || !(tol < 1.0)) throw InputError("frequency inversion: tolerance must be in (0, 1), got " + num(tol));
+  if (!(tol > 0.0) || !(tol < 1.0)) throw InputError("frequency inversion: tolerance must be in (0, 1), got " + format_number(tol));
   const double Bt = model_.B(0), ct = model_.c(0);
   if (Bt == 0.0 || ct == 0.0) throw InputError("frequency inversion: needs B_θ ≠ 0 and c_θ ≠ 0");
   // q = T z with z = (y, δ) (6.137); N eliminates u (N B = 0)
@@ -207,8 +205,8 @@ FrequencyInversionPlan::FrequencyInversionPlan(const InversionModel& model, Outp
   const double motion = desired_.end() - desired_.start();
   if (std::max(lead_, lag_) > 1e3 * std::max(1.0, motion))
     throw InputError("frequency inversion: a zero of the output is too close to the imaginary axis (|Re| = " +
-                     num(std::min(su > 0.0 ? su : 1e300, ss > 0.0 ? ss : 1e300)) + " 1/s): the window would last " +
-                     num(std::max(lead_, lag_)) + " s");
+                     format_number(std::min(su > 0.0 ? su : 1e300, ss > 0.0 ? ss : 1e300)) + " 1/s): the window would last " +
+                     format_number(std::max(lead_, lag_)) + " s");
 }
 
 void FrequencyInversionPlan::state(double t, Eigen::VectorXd& x, Eigen::VectorXd& xdot) const {

@@ -8,20 +8,18 @@
 #include <sstream>
 
 #include "flexlink/error.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
 
 using cd = std::complex<double>;
 
-using detail::num;
-
 void check_mode(const DampedMode& m) {
   if (!(m.omega > 0.0) || !std::isfinite(m.omega))
-    throw InputError("input shaping: mode frequency ω must be > 0, got " + num(m.omega));
+    throw InputError("input shaping: mode frequency ω must be > 0, got " + format_number(m.omega));
   if (!(m.zeta >= 0.0) || !(m.zeta < 1.0))
-    throw InputError("input shaping: damping ratio ζ must be in [0, 1), got " + num(m.zeta));
+    throw InputError("input shaping: damping ratio ζ must be in [0, 1), got " + format_number(m.zeta));
 }
 
 // C and S of the percentage vibration for impulses (A, t) at frequency ω with the design ζ.
@@ -82,7 +80,7 @@ InputShaper::InputShaper(std::vector<Impulse> imp) {
   }
   if (std::abs(impulses_.front().time) > 1e-12 * span) throw InputError("input shaper: the first impulse must be at t = 0");
   impulses_.front().time = 0.0;
-  if (std::abs(sum - 1.0) > 1e-12) throw InputError("input shaper: amplitudes must sum to 1, got " + num(sum));
+  if (std::abs(sum - 1.0) > 1e-12) throw InputError("input shaper: amplitudes must sum to 1, got " + format_number(sum));
 }
 
 double InputShaper::residual(const DampedMode& m) const {
@@ -107,7 +105,7 @@ InputShaper zvd_shaper(const DampedMode& m) {
 
 InputShaper ei_shaper(const DampedMode& m, double V) {
   check_mode(m);
-  if (!(V > 0.0) || !(V < 1.0)) throw InputError("trajectory.tolerance: the EI vibration tolerance must be in (0, 1), got " + num(V));
+  if (!(V > 0.0) || !(V < 1.0)) throw InputError("trajectory.tolerance: the EI vibration tolerance must be in (0, 1), got " + format_number(V));
   // Undamped closed form (ω = 1): V(ω) = |A_2 + 2 A_1 cos(ωT/2)| vanishes where cos(ωπ) = −(1 − V)/(1 + V).
   const double a = std::acos((1.0 - V) / (1.0 + V)) / M_PI;
   Eigen::Matrix<double, 5, 1> x;
@@ -137,16 +135,16 @@ InputShaper ei_shaper(const DampedMode& m, double V) {
       // a stalled Newton (dx small, conditions not met) means the two-zero EI does not exist here
       if (!converged || !x.allFinite() || !(x(3) < 1.0 && x(4) > 1.0) ||
           ei_conditions(x, z, V).cwiseAbs().maxCoeff() > 1e-11)
-        throw InputError("trajectory.tolerance: no three-impulse EI shaper for ζ = " + num(m.zeta) + " and V = " + num(V) +
-                         " (the EI conditions fail at ζ = " + num(z) + "; checked for ζ ≤ 0.3, V ≤ 0.15): use a smaller "
+        throw InputError("trajectory.tolerance: no three-impulse EI shaper for ζ = " + format_number(m.zeta) + " and V = " + format_number(V) +
+                         " (the EI conditions fail at ζ = " + format_number(z) + "; checked for ζ ≤ 0.3, V ≤ 0.15): use a smaller "
                          "tolerance or zvd");
     }
   }
   const double Td = 2.0 * M_PI / std::sqrt(1.0 - m.zeta * m.zeta);
   const double A1 = x(0), A3 = x(1), A2 = 1.0 - A1 - A3;
   if (!(A1 > 0.0 && A2 > 0.0 && A3 > 0.0 && x(2) > 0.0 && x(2) < Td))
-    throw InputError("trajectory.tolerance: no positive three-impulse EI shaper for ζ = " + num(m.zeta) + " and V = " +
-                     num(V) + ": use a smaller tolerance or zvd");
+    throw InputError("trajectory.tolerance: no positive three-impulse EI shaper for ζ = " + format_number(m.zeta) + " and V = " +
+                     format_number(V) + ": use a smaller tolerance or zvd");
   return InputShaper({{0.0, A1}, {x(2) / m.omega, A2}, {Td / m.omega, A3}});
 }
 
@@ -181,16 +179,16 @@ InputShaper multi_mode_shaper(ShaperKind kind, const std::vector<DampedMode>& mo
 
 RigidCommand::RigidCommand(RigidCommandKind kind, double J, double disp, double T, double ramp)
     : kind_(kind), J_(J), displacement_(disp), T_(T) {
-  if (!(J > 0.0) || !std::isfinite(J)) throw InputError("input shaping: total inertia J must be > 0, got " + num(J));
+  if (!(J > 0.0) || !std::isfinite(J)) throw InputError("input shaping: total inertia J must be > 0, got " + format_number(J));
   if (disp == 0.0 || !std::isfinite(disp)) throw InputError("trajectory.displacement: must be non-zero and finite");
-  if (!(T > 0.0) || !std::isfinite(T)) throw InputError("trajectory.duration: must be > 0, got " + num(T));
+  if (!(T > 0.0) || !std::isfinite(T)) throw InputError("trajectory.duration: must be > 0, got " + format_number(T));
   const double h = 0.5 * T;
   if (kind == RigidCommandKind::BangBang) {
     level_ = disp * J / (h * h);  // Δθ = (T/2)·τ_0 (T/2)/J
     segments_ = {{0.0, h, level_, level_}, {h, T, -level_, -level_}};
   } else {
     // two ramps per half: they must fit, ramp ≤ 1/2 (1/2 is a triangle)
-    if (!(ramp > 0.0) || !(ramp <= 0.5)) throw InputError("input shaping: trapezoid ramp fraction must be in (0, 0.5], got " + num(ramp));
+    if (!(ramp > 0.0) || !(ramp <= 0.5)) throw InputError("input shaping: trapezoid ramp fraction must be in (0, 0.5], got " + format_number(ramp));
     level_ = disp * J / (h * h * (1.0 - ramp));  // area of the half trapezoid τ_0 h (1 − ramp)
     const double r = ramp * h;
     const std::vector<TorqueSegment> all{{0.0, r, 0.0, level_},         {r, h - r, level_, level_},

@@ -12,14 +12,12 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/modes/lumped_modes.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 
 namespace flexlink {
 namespace {
 
 using cd = std::complex<double>;
-
-using detail::num;
 
 RealPolynomial multiply(const RealPolynomial& a, const RealPolynomial& b) {
   RealPolynomial c(a.size() + b.size() - 1, 0.0);
@@ -91,14 +89,14 @@ std::complex<double> evaluate(const RealPolynomial& p, std::complex<double> s) {
 
 OutputTrajectory quasi_parabolic_profile(double disp, double A, double C, double y_start) {
   if (disp == 0.0 || !std::isfinite(disp)) throw InputError("trajectory.displacement: must be non-zero and finite");
-  if (!(A > 0.0) || !std::isfinite(A)) throw InputError("trajectory.acceleration: must be > 0, got " + num(A));
-  if (!(C > 0.0) || !std::isfinite(C)) throw InputError("trajectory.snap: the second derivative of the acceleration must be > 0, got " + num(C));
+  if (!(A > 0.0) || !std::isfinite(A)) throw InputError("trajectory.acceleration: must be > 0, got " + format_number(A));
+  if (!(C > 0.0) || !std::isfinite(C)) throw InputError("trajectory.snap: the second derivative of the acceleration must be > 0, got " + format_number(C));
   // the displacement is quadratic in the coast time t_c: fit it from t_c = 0, 1, 2 (exact) and solve
   const double d0 = run_phases(qp_phases(A, C, 0.0)), d1 = run_phases(qp_phases(A, C, 1.0)), d2 = run_phases(qp_phases(A, C, 2.0));
   const double a = 0.5 * (d2 - 2.0 * d1 + d0), b = d1 - d0 - a, target = std::abs(disp);
   if (d0 > target)
-    throw InputError("trajectory.acceleration: " + num(A) + " rad/s² is too large for a displacement of " + num(target) +
-                     " rad with this snap (the transitions alone cover " + num(d0) + " rad)");
+    throw InputError("trajectory.acceleration: " + format_number(A) + " rad/s² is too large for a displacement of " + format_number(target) +
+                     " rad with this snap (the transitions alone cover " + format_number(d0) + " rad)");
   const double tc = (-b + std::sqrt(b * b - 4.0 * a * (d0 - target))) / (2.0 * a);
   const double sign = disp > 0.0 ? 1.0 : -1.0;
   std::vector<OutputTrajectory::Piece> pieces;

@@ -28,7 +28,9 @@
 #include "flexlink/sim/input_signal.hpp"
 #include "flexlink/sim/sensors.hpp"
 #include "flexlink/truth/truth_two_link.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
+#include "flexlink/ident/effects.hpp"
+#include "sim/detail/sundials.hpp"
 #include "truth/detail/truth_curvature.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"
@@ -36,51 +38,75 @@
 
 namespace flexlink {
 
-using detail::num;
-
 // ---- effects ------------------------------------------------------------------------------------------------
+// Their names are the diagnosis vocabulary's (to_string(EffectKind), ident/effects.hpp: one spelling for the
+// effect a recording conceals and the one flexdiag names) and the truth's own two, what only a measurement has.
+namespace {
+constexpr const char* kNoise = "noise";
+constexpr const char* kQuantisation = "quantisation";
+}  // namespace
 
 const std::vector<std::pair<std::string, std::vector<std::string>>>& truth_effect_parameters() {
   static const std::vector<std::pair<std::string, std::vector<std::string>>> table = {
-      {"coulomb_friction", {"torque", "velocity"}},
-      {"viscous_friction", {"coefficient"}},
-      {"stiction", {"torque", "velocity"}},
-      {"structural_damping", {"ratio"}},
-      {"payload_mass", {"mass", "inertia"}},
-      {"gravity", {"tilt"}},
-      {"actuator_lag", {"time_constant"}},
-      {"time_delay", {"delay"}},
-      {"joint_compliance", {"stiffness", "motor_inertia"}},
-      {"backlash", {"gap"}},
-      {"dead_zone", {"width"}},
-      {"stiffness_error", {"factor"}},
-      {"sensor_gain", {"gain", "sensor"}},
-      {"sensor_bias", {"bias", "sensor"}},
-      {"noise", {"std", "sensor"}},
-      {"quantisation", {"step", "sensor", "counts"}},
+      {to_string(EffectKind::CoulombFriction), {"torque", "velocity"}},
+      {to_string(EffectKind::ViscousFriction), {"coefficient"}},
+      {to_string(EffectKind::Stiction), {"torque", "velocity"}},
+      {to_string(EffectKind::StructuralDamping), {"ratio"}},
+      {to_string(EffectKind::PayloadMass), {"mass", "inertia"}},
+      {to_string(EffectKind::Gravity), {"tilt"}},
+      {to_string(EffectKind::ActuatorLag), {"time_constant"}},
+      {to_string(EffectKind::TimeDelay), {"delay"}},
+      {to_string(EffectKind::JointCompliance), {"stiffness", "motor_inertia"}},
+      {to_string(EffectKind::Backlash), {"gap"}},
+      {to_string(EffectKind::DeadZone), {"width"}},
+      {to_string(EffectKind::StiffnessError), {"factor"}},
+      {to_string(EffectKind::SensorGain), {"gain", "sensor"}},
+      {to_string(EffectKind::SensorBias), {"bias", "sensor"}},
+      {kNoise, {"std", "sensor"}},
+      {kQuantisation, {"step", "sensor", "counts"}},
   };
   return table;
 }
 
-std::vector<std::string> TruthEffects::active() const {
-  std::vector<std::string> a;
-  if (coulomb_friction.torque != 0.0) a.push_back("coulomb_friction");
-  if (viscous_friction.coefficient != 0.0) a.push_back("viscous_friction");
-  if (stiction.torque != 0.0) a.push_back("stiction");
-  if (structural_damping.ratio != 0.0) a.push_back("structural_damping");
-  if (payload_mass.mass != 0.0 || payload_mass.inertia != 0.0) a.push_back("payload_mass");
-  if (gravity.tilt != 0.0) a.push_back("gravity");
-  if (actuator_lag.time_constant != 0.0) a.push_back("actuator_lag");
-  if (time_delay.delay != 0.0) a.push_back("time_delay");
-  if (joint_compliance.stiffness != 0.0) a.push_back("joint_compliance");
-  if (backlash.gap != 0.0) a.push_back("backlash");
-  if (dead_zone.width != 0.0) a.push_back("dead_zone");
-  if (stiffness_error.factor != 1.0) a.push_back("stiffness_error");
-  if (!sensor_gain.empty()) a.push_back("sensor_gain");
-  if (!sensor_bias.empty()) a.push_back("sensor_bias");
-  if (!noise.empty()) a.push_back("noise");
-  if (!quantisation.empty()) a.push_back("quantisation");
+std::vector<std::pair<std::string, std::string>> TruthEffects::set() const {
+  std::vector<std::pair<std::string, std::string>> a;
+  auto add = [&](EffectKind kind, const std::string& text) { a.emplace_back(to_string(kind), text); };
+  auto n = [](double v) { return format_number(v, 4); };
+  auto per_channel = [&](const char* name, const std::map<std::string, double>& m) {
+    if (m.empty()) return;
+    std::string text;
+    for (const auto& [c, v] : m) text += (text.empty() ? "" : ", ") + c + " " + n(v);
+    a.emplace_back(name, text);
+  };
+  if (coulomb_friction.torque != 0.0)
+    add(EffectKind::CoulombFriction, "torque " + n(coulomb_friction.torque) + " N m, velocity " + n(coulomb_friction.velocity) + " rad/s");
+  if (viscous_friction.coefficient != 0.0)
+    add(EffectKind::ViscousFriction, "coefficient " + n(viscous_friction.coefficient) + " N m s/rad");
+  if (stiction.torque != 0.0)
+    add(EffectKind::Stiction, "torque " + n(stiction.torque) + " N m above Coulomb, velocity " + n(stiction.velocity) + " rad/s");
+  if (structural_damping.ratio != 0.0) add(EffectKind::StructuralDamping, "ratio " + n(structural_damping.ratio));
+  if (payload_mass.mass != 0.0 || payload_mass.inertia != 0.0)
+    add(EffectKind::PayloadMass, "mass " + n(payload_mass.mass) + " kg, inertia " + n(payload_mass.inertia) + " kg m^2");
+  if (gravity.tilt != 0.0) add(EffectKind::Gravity, "tilt " + n(gravity.tilt) + " rad");
+  if (actuator_lag.time_constant != 0.0) add(EffectKind::ActuatorLag, "time_constant " + n(actuator_lag.time_constant) + " s");
+  if (time_delay.delay != 0.0) add(EffectKind::TimeDelay, "delay " + n(time_delay.delay) + " s");
+  if (joint_compliance.stiffness != 0.0)
+    add(EffectKind::JointCompliance, "stiffness " + n(joint_compliance.stiffness) + " N m/rad, motor_inertia " +
+                                         (joint_compliance.motor_inertia > 0.0 ? n(joint_compliance.motor_inertia) + " kg m^2" : "default"));
+  if (backlash.gap != 0.0) add(EffectKind::Backlash, "gap " + n(backlash.gap) + " rad");
+  if (dead_zone.width != 0.0) add(EffectKind::DeadZone, "width " + n(dead_zone.width) + " N m");
+  if (stiffness_error.factor != 1.0) add(EffectKind::StiffnessError, "factor " + n(stiffness_error.factor));
+  per_channel(to_string(EffectKind::SensorGain), sensor_gain);
+  per_channel(to_string(EffectKind::SensorBias), sensor_bias);
+  per_channel(kNoise, noise);
+  per_channel(kQuantisation, quantisation);
   return a;
+}
+
+std::vector<std::string> TruthEffects::active() const {
+  std::vector<std::string> names;
+  for (const auto& [name, text] : set()) names.push_back(name);
+  return names;
 }
 
 double default_noise_std(SensorKind kind) {
@@ -148,11 +174,11 @@ void parse_truth_effect(const std::string& spec, const Scenario& scenario, Truth
     return parse_number(p->second, name + " " + key);
   };
   auto positive = [&](const std::string& key, double v) {
-    if (!(v > 0.0)) throw InputError("--effect " + name + ": " + key + " must be > 0, got " + num(v));
+    if (!(v > 0.0)) throw InputError("--effect " + name + ": " + key + " must be > 0, got " + format_number(v));
     return v;
   };
   auto nonnegative = [&](const std::string& key, double v) {
-    if (!(v >= 0.0)) throw InputError("--effect " + name + ": " + key + " must be >= 0, got " + num(v));
+    if (!(v >= 0.0)) throw InputError("--effect " + name + ": " + key + " must be >= 0, got " + format_number(v));
     return v;
   };
   // sensor effects: the channel names of the scenario (a tip_position sensor's name means both channels)
@@ -175,44 +201,44 @@ void parse_truth_effect(const std::string& spec, const Scenario& scenario, Truth
                        join(sensor_columns(scenario.sensors)) + ")");
     return out;
   };
-  if (name == "coulomb_friction") {
+  if (name == to_string(EffectKind::CoulombFriction)) {
     fx.coulomb_friction.torque = nonnegative(main, value(main, 0.0, true));
     fx.coulomb_friction.velocity = positive("velocity", value("velocity", 0.01, false));
-  } else if (name == "viscous_friction") {
+  } else if (name == to_string(EffectKind::ViscousFriction)) {
     fx.viscous_friction.coefficient = nonnegative(main, value(main, 0.0, true));
-  } else if (name == "stiction") {
+  } else if (name == to_string(EffectKind::Stiction)) {
     fx.stiction.torque = nonnegative(main, value(main, 0.0, true));
     fx.stiction.velocity = positive("velocity", value("velocity", 0.02, false));
-  } else if (name == "structural_damping") {
+  } else if (name == to_string(EffectKind::StructuralDamping)) {
     fx.structural_damping.ratio = nonnegative(main, value(main, 0.0, true));
-  } else if (name == "payload_mass") {
+  } else if (name == to_string(EffectKind::PayloadMass)) {
     fx.payload_mass.mass = value(main, 0.0, true);
     fx.payload_mass.inertia = value("inertia", 0.0, false);
-  } else if (name == "gravity") {
+  } else if (name == to_string(EffectKind::Gravity)) {
     fx.gravity.tilt = value(main, 0.0, true);
-  } else if (name == "actuator_lag") {
+  } else if (name == to_string(EffectKind::ActuatorLag)) {
     fx.actuator_lag.time_constant = nonnegative(main, value(main, 0.0, true));
-  } else if (name == "time_delay") {
+  } else if (name == to_string(EffectKind::TimeDelay)) {
     fx.time_delay.delay = nonnegative(main, value(main, 0.0, true));
-  } else if (name == "joint_compliance") {
+  } else if (name == to_string(EffectKind::JointCompliance)) {
     fx.joint_compliance.stiffness = positive(main, value(main, 0.0, true));
     fx.joint_compliance.motor_inertia = nonnegative("motor_inertia", value("motor_inertia", 0.0, false));
-  } else if (name == "backlash") {
+  } else if (name == to_string(EffectKind::Backlash)) {
     fx.backlash.gap = nonnegative(main, value(main, 0.0, true));
-  } else if (name == "dead_zone") {
+  } else if (name == to_string(EffectKind::DeadZone)) {
     fx.dead_zone.width = nonnegative(main, value(main, 0.0, true));
-  } else if (name == "stiffness_error") {
+  } else if (name == to_string(EffectKind::StiffnessError)) {
     fx.stiffness_error.factor = positive(main, value(main, 1.0, true));
-  } else if (name == "sensor_gain") {
+  } else if (name == to_string(EffectKind::SensorGain)) {
     const double g = value(main, 1.0, true);
     for (const std::string& c : channels()) fx.sensor_gain[c] = g;
-  } else if (name == "sensor_bias") {
+  } else if (name == to_string(EffectKind::SensorBias)) {
     const double b = value(main, 0.0, true);
     for (const std::string& c : channels()) fx.sensor_bias[c] = b;
-  } else if (name == "noise") {
+  } else if (name == kNoise) {
     const double s = nonnegative(main, value(main, 0.0, true));
     for (const std::string& c : channels()) fx.noise[c] = s;
-  } else if (name == "quantisation") {
+  } else if (name == kQuantisation) {
     double step = 0.0;
     if (params.count("step") && params.count("counts"))
       throw InputError("--effect quantisation: give step=STEP or counts=COUNTS_PER_REV, not both");
@@ -260,14 +286,14 @@ TruthPlant::TruthPlant(const ArmSpec& arm, const TruthEffects& fx, const TruthOp
     throw InputError("truth plant: elements = " + std::to_string(elements) + " should be in [1, 400]");
   const LinkSpec& link = arm.links[0];
   l_ = link.length;
-  if (!(l_ > 0.0) || !std::isfinite(l_)) throw InputError("truth plant: link length must be > 0, got " + num(l_));
+  if (!(l_ > 0.0) || !std::isfinite(l_)) throw InputError("truth plant: link length must be > 0, got " + format_number(l_));
   J_h_ = link.hub.inertia;
   const double Mp = arm.payload.mass + fx.payload_mass.mass;
   I_p_ = arm.payload.inertia + fx.payload_mass.inertia;
   if (!(Mp >= 0.0) || !(I_p_ >= 0.0))
-    throw InputError("truth plant: payload mass " + num(Mp) + " kg and inertia " + num(I_p_) + " kg m^2 must be >= 0");
+    throw InputError("truth plant: payload mass " + format_number(Mp) + " kg and inertia " + format_number(I_p_) + " kg m^2 must be >= 0");
   const double factor = fx.stiffness_error.factor;
-  if (!(factor > 0.0)) throw InputError("truth plant: stiffness_error factor must be > 0, got " + num(factor));
+  if (!(factor > 0.0)) throw InputError("truth plant: stiffness_error factor must be > 0, got " + format_number(factor));
   g_ = arm.gravity + Eigen::Vector2d(0.0, -9.81 * std::sin(fx.gravity.tilt));
 
   detail::ElementMesh mesh = detail::element_mesh(link, l_, elements, factor, "truth plant: ");
@@ -306,7 +332,7 @@ TruthPlant::TruthPlant(const ArmSpec& arm, const TruthEffects& fx, const TruthOp
   }
   for (const PointMass& pm : link.point_masses) {
     if (!(pm.position > 0.0 && pm.position <= l_ * (1 + 1e-12)) || !(pm.mass >= 0.0))
-      throw InputError("truth plant: point mass at " + num(pm.position) + " m must lie in (0, length] with mass >= 0");
+      throw InputError("truth plant: point mass at " + format_number(pm.position) + " m must lie in (0, length] with mass >= 0");
     const int e = element_of(std::min(pm.position, l_) - 1e-15 * l_);
     points_[e].push_back(make_point(e, std::clamp((pm.position - nodes_[e]) / h_[e], 0.0, 1.0), pm.mass));
     J_link_ += pm.mass * pm.position * pm.position;
@@ -359,8 +385,8 @@ ElementMesh element_mesh(const LinkSpec& link, double length, int elements, doub
     const LinkSection& sec = sections[s];
     if (!(sec.linear_density > 0.0))
       throw InputError(prefix + "linear density must be > 0 (a massless beam has no finite-element mass), got " +
-                       num(sec.linear_density));
-    if (!(sec.flexural_rigidity > 0.0)) throw InputError(prefix + "EI must be > 0, got " + num(sec.flexural_rigidity));
+                       format_number(sec.linear_density));
+    if (!(sec.flexural_rigidity > 0.0)) throw InputError(prefix + "EI must be > 0, got " + format_number(sec.flexural_rigidity));
     if (!(sec.end > sec.start)) throw InputError(prefix + "section " + std::to_string(s) + " has no length");
   }
   const std::size_t ns = sections.size();
@@ -662,16 +688,11 @@ double TruthPlant::tip_normal_acceleration(const Eigen::Ref<const Eigen::VectorX
 
 namespace {
 
-struct ContextDeleter { void operator()(SUNContext c) const { SUNContext_Free(&c); } };
-struct VectorDeleter { void operator()(N_Vector v) const { N_VDestroy(v); } };
-struct MatrixDeleter { void operator()(SUNMatrix m) const { SUNMatDestroy(m); } };
-struct LinSolDeleter { void operator()(SUNLinearSolver s) const { SUNLinSolFree(s); } };
-struct CvodeDeleter { void operator()(void* m) const { CVodeFree(&m); } };
-using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
-using VectorPtr = std::unique_ptr<std::remove_pointer_t<N_Vector>, VectorDeleter>;
-using MatrixPtr = std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatrixDeleter>;
-using LinSolPtr = std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LinSolDeleter>;
-using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+using detail::ContextPtr;  // the simulators' RAII for SUNDIALS (sim/detail/sundials.hpp)
+using detail::CvodePtr;
+using detail::LinSolPtr;
+using detail::MatrixPtr;
+using detail::VectorPtr;
 
 // Box-Muller on std::mt19937_64 (portable: std::normal_distribution differs between standard libraries).
 struct Gaussian {
@@ -1020,15 +1041,10 @@ struct Channel {
   double gain = 1.0, bias = 0.0, noise = 0.0, step = 0.0;
 };
 
-// The recording of `s` (checked by record_truth) on `plant`: one or two joints, the drive on joint 1.
-TruthRecording record_model(const Scenario& s, const TruthModel& plant, const TruthEffects& fx, const TruthOptions& opt,
-                            double T, double ro) {
-  const double rtol = opt.rtol, atol = opt.atol;
+// The drive of the scenario's joints and joint 1's effects (friction, compliance to a motor, lag) into `sim`, and
+// the state's layout: (q, motor) positions, their rates, the lag, the dissipated energy and the input work.
+void configure_drive(TruthSim& sim, const Scenario& s, const TruthModel& plant, const TruthEffects& fx, const TruthOptions& opt) {
   const int nq = plant.dofs(), nj = plant.joints();
-  const bool one = nj == 1;
-
-  // ---- the joints: friction, compliance, actuator (the effects on joint 1) -------------------------------
-  TruthSim sim;
   const bool drive_effects = fx.joint_compliance.stiffness > 0.0 || fx.backlash.gap > 0.0 || fx.actuator_lag.time_constant > 0.0 ||
                              fx.time_delay.delay > 0.0 || fx.dead_zone.width > 0.0;
   for (std::size_t j = 0; j < s.arm.joints.size() && static_cast<int>(j) < nj; ++j) {
@@ -1084,21 +1100,13 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   sim.Jc = Eigen::MatrixXd::Zero(n, n);
   sim.yw = sim.fw = sim.f0 = Eigen::VectorXd::Zero(n);
   sim.refresh = opt.jacobian_refresh;
-  const double delay = fx.time_delay.delay, dz = fx.dead_zone.width;
-  auto dead_zone = [&](JointValues u) {  // joint 1's drive
-    if (dz > 0.0) u[0] = std::copysign(std::max(std::abs(u[0]) - dz, 0.0), u[0]);
-    return u;
-  };
-  // the motor angle and rate of joint 1 under compliance, else θ_j and its rate
-  auto joint_angle = [&](const Eigen::Ref<const Eigen::VectorXd>& xs, int j) {
-    return (j == 0 && sim.motor) ? xs(nq) : xs(sim.ti[j]);
-  };
-  auto joint_rate = [&](const Eigen::Ref<const Eigen::VectorXd>& xs, int j) {
-    return (j == 0 && sim.motor) ? xs(sim.np + nq) : xs(sim.np + sim.ti[j]);
-  };
+}
 
-  // ---- initial state --------------------------------------------------------------------------------------
-  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(n);
+// The scenario's initial state on the truth's nodes: θ, θ̇ per joint; δ, δ̇ of the scenario's modes evaluated at
+// the nodes (the modal bases map the initial state only); the motor with its hub.
+Eigen::VectorXd initial_state(const Scenario& s, const TruthModel& plant, const TruthSim& sim) {
+  const int nq = plant.dofs(), nj = plant.joints();
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(sim.n);
   for (int j = 0; j < nj; ++j) {
     x0(sim.ti[j]) = entry(s.initial.theta, j);
     x0(sim.np + sim.ti[j]) = entry(s.initial.theta_dot, j);
@@ -1141,12 +1149,15 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
     x0(nq) = x0(0);
     x0(sim.np + nq) = x0(sim.np);
   }
+  return x0;
+}
 
-  // ---- sensors ----------------------------------------------------------------------------------------------
+// One channel per sensor column, with the sensor effects' gain, bias, noise and quantisation.
+std::vector<Channel> truth_channels(const Scenario& s, const TruthModel& plant, const TruthEffects& fx) {
   std::vector<Channel> channels;
   for (const SensorSpec& sen : s.sensors) {
     if ((sen.kind == SensorKind::Strain || sen.kind == SensorKind::PointAngle || sen.kind == SensorKind::Deflection) && !(sen.position >= 0.0 && sen.position <= plant.length(sen.link - 1)))
-      throw InputError("sensor '" + sen.name + "': position " + num(sen.position) + " outside the link");
+      throw InputError("sensor '" + sen.name + "': position " + format_number(sen.position) + " outside the link");
     const int comps = sen.kind == SensorKind::TipPosition ? 2 : 1;
     for (int c = 0; c < comps; ++c) {
       Channel ch{comps == 2 ? sen.name + (c ? "_y" : "_x") : sen.name, sen.kind, &sen, c};
@@ -1166,6 +1177,158 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
       if (std::none_of(channels.begin(), channels.end(), [&](const Channel& c) { return c.name == kv.first; }))
         throw InputError("truth plant: sensor effect on '" + kv.first + "', which is not a sensor channel (" +
                          join(sensor_columns(s.sensors)) + ")");
+  return channels;
+}
+
+// A command, an output or the application of a command `delay` later at time t (-1: not this kind).
+struct Event {
+  double t;
+  long cmd = -1, out = -1, apply = -1;
+};
+
+// Commands k/rc (k ≤ n_cmd), outputs j/ro (j ≤ n_out) and applications k/rc + delay, in time order, those within
+// 1e-9 s merged into one event.
+std::vector<Event> event_schedule(double T, double rc, double ro, double delay, long n_cmd, long n_out) {
+  std::vector<Event> raw;
+  for (long k = 0; k <= n_cmd; ++k) raw.push_back({k / rc, k, -1, -1});
+  for (long j = 0; j <= n_out; ++j) raw.push_back({j / ro, -1, j, -1});
+  for (long k = 0; k <= n_cmd && k / rc + delay <= T * (1.0 + 1e-12); ++k) raw.push_back({k / rc + delay, -1, -1, k});
+  std::stable_sort(raw.begin(), raw.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+  std::vector<Event> events;
+  for (const Event& e : raw) {
+    if (!events.empty() && e.t - events.back().t <= 1e-9) {
+      Event& m = events.back();
+      if (e.cmd >= 0) m.cmd = e.cmd;
+      if (e.out >= 0) m.out = e.out;
+      if (e.apply >= 0) m.apply = e.apply;
+    } else {
+      events.push_back(e);
+    }
+  }
+  return events;
+}
+
+// CVODE's objects for a recording, in the order they are released.
+struct TruthCvode {
+  ContextPtr ctx;
+  VectorPtr y, atol_v;
+  CvodePtr mem;
+  MatrixPtr A;
+  LinSolPtr LS;
+};
+
+// BDF from x0 with the truth's tolerances (rates and flexible rates their own) and its reduced linear solver.
+void start_cvode(TruthCvode& cv, TruthSim& sim, const Eigen::VectorXd& x0, const Scenario& s, const TruthOptions& opt) {
+  const double rtol = opt.rtol, atol = opt.atol;
+  const int n = sim.n, nq = sim.nq;
+  const bool one = sim.nj == 1;
+  SUNContext raw_ctx = nullptr;
+  if (SUNContext_Create(nullptr, &raw_ctx) != 0) throw SolverError("SUNContext_Create failed", 0.0);
+  cv.ctx.reset(raw_ctx);
+  cv.y.reset(N_VNew_Serial(n, cv.ctx.get()));
+  Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(cv.y.get()), n) = x0;
+  cv.mem.reset(CVodeCreate(CV_BDF, cv.ctx.get()));
+  if (!cv.mem) throw SolverError("CVodeCreate failed", 0.0);
+  void* const mem = cv.mem.get();
+  sim.cvode = mem;
+  CVodeSetErrHandlerFn(mem, truth_error_handler, &sim);
+  check(CVodeInit(mem, truth_rhs, 0.0, cv.y.get()), "CVodeInit", sim, 0.0);
+  check(CVodeSetUserData(mem, &sim), "CVodeSetUserData", sim, 0.0);
+  cv.atol_v.reset(N_VNew_Serial(n, cv.ctx.get()));
+  {
+    Eigen::Map<Eigen::VectorXd> av(N_VGetArrayPointer(cv.atol_v.get()), n);
+    av.setConstant(atol);
+    av.segment(sim.np, sim.np).setConstant(opt.atol_rate);
+    if (!one)  // the rates of the nodes and of the elbow (every rate but joint 1's and the motor's)
+      av.segment(sim.np + 1, nq - 1).setConstant(opt.atol_flexible_rate > 0.0 ? opt.atol_flexible_rate : 10.0 * opt.atol_rate);
+  }
+  check(CVodeSVtolerances(mem, rtol, cv.atol_v.get()), "CVodeSVtolerances", sim, 0.0);
+  check(CVodeSetMaxNumSteps(mem, s.simulate.max_steps), "CVodeSetMaxNumSteps", sim, 0.0);
+  if (s.simulate.max_step > 0.0) check(CVodeSetMaxStep(mem, s.simulate.max_step), "CVodeSetMaxStep", sim, 0.0);
+  cv.A.reset(SUNDenseMatrix(n, n, cv.ctx.get()));  // required by CVLS for a direct solver, never filled
+  const int nr = n - sim.np;
+  sim.R = Eigen::MatrixXd::Zero(nr, nr);
+  sim.lu.compute(Eigen::MatrixXd::Identity(nr, nr));  // sizes the workspace
+  sim.r = sim.xr = Eigen::VectorXd::Zero(nr);
+  cv.LS.reset(SUNLinSolNewEmpty(cv.ctx.get()));
+  if (!cv.LS) throw SolverError("SUNLinSolNewEmpty failed", 0.0);
+  cv.LS->content = &sim;
+  cv.LS->ops->gettype = reduced_type;
+  cv.LS->ops->setup = reduced_setup;
+  cv.LS->ops->solve = reduced_solve;
+  cv.LS->ops->free = reduced_free;
+  check(CVodeSetLinearSolver(mem, cv.LS.get(), cv.A.get()), "CVodeSetLinearSolver", sim, 0.0);
+  check(CVodeSetLinSysFn(mem, truth_linsys), "CVodeSetLinSysFn", sim, 0.0);
+}
+
+// The recording's tables with their columns named: t, the inputs, the sensors (the measured table); t, the
+// noise-free states, commands and sensors, the energies (the truth table).
+TruthRecording recording_tables(const Scenario& s, const std::vector<Channel>& channels, int nj, long n_out) {
+  TruthRecording rec;
+  const bool one = nj == 1;
+  for (int j = 0; j < nj; ++j)
+    rec.input_columns.push_back(static_cast<int>(s.input.columns.size()) > j ? s.input.columns[j]
+                                                                              : "tau" + std::to_string(j + 1));
+  rec.input_column = rec.input_columns[0];
+  rec.table.names = {"t"};
+  for (const std::string& c : rec.input_columns) rec.table.names.push_back(c);
+  // the noise-free companions: one link keeps the names it always had, two links number them per joint/link
+  auto numbered = [&](const std::string& base) {
+    std::vector<std::string> v;
+    if (one) v.push_back(base);
+    else
+      for (int j = 1; j <= nj; ++j) v.push_back(base + std::to_string(j));
+    return v;
+  };
+  rec.truth.names = {"t"};
+  for (const char* base : {"theta", "theta_motor", "dtheta", "tip_deflection", "tau_command", "tau_applied"}) {
+    if (!one && std::string(base) == "theta_motor") {  // joint 1's motor (the drive's joint)
+      rec.truth.names.push_back(base);
+      continue;
+    }
+    for (const std::string& name : numbered(base)) rec.truth.names.push_back(name);
+  }
+  for (const Channel& c : channels) {
+    if (c.name == "t" || std::find(rec.input_columns.begin(), rec.input_columns.end(), c.name) != rec.input_columns.end())
+      throw InputError("sensor '" + c.name + "': its column name clashes with the recording's t/input column");
+    rec.table.names.push_back(c.name);
+    rec.truth.names.push_back(c.name);
+  }
+  for (const char* e : {"kinetic_energy", "potential_energy", "dissipated_energy", "input_work"}) rec.truth.names.push_back(e);
+  rec.table.columns.assign(rec.table.names.size(), {});
+  rec.truth.columns.assign(rec.truth.names.size(), {});
+  for (auto* tab : {&rec.table, &rec.truth})
+    for (auto& col : tab->columns) col.reserve(static_cast<std::size_t>(n_out) + 1);
+  return rec;
+}
+
+// The recording of `s` (checked by record_truth) on `plant`: one or two joints, the drive on joint 1.
+TruthRecording record_model(const Scenario& s, const TruthModel& plant, const TruthEffects& fx, const TruthOptions& opt,
+                            double T, double ro) {
+  const int nq = plant.dofs(), nj = plant.joints();
+
+  // ---- the joints: friction, compliance, actuator (the effects on joint 1) -------------------------------
+  TruthSim sim;
+  configure_drive(sim, s, plant, fx, opt);
+  const int n = sim.n;
+  const double delay = fx.time_delay.delay, dz = fx.dead_zone.width;
+  auto dead_zone = [&](JointValues u) {  // joint 1's drive
+    if (dz > 0.0) u[0] = std::copysign(std::max(std::abs(u[0]) - dz, 0.0), u[0]);
+    return u;
+  };
+  // the motor angle and rate of joint 1 under compliance, else θ_j and its rate
+  auto joint_angle = [&](const Eigen::Ref<const Eigen::VectorXd>& xs, int j) {
+    return (j == 0 && sim.motor) ? xs(nq) : xs(sim.ti[j]);
+  };
+  auto joint_rate = [&](const Eigen::Ref<const Eigen::VectorXd>& xs, int j) {
+    return (j == 0 && sim.motor) ? xs(sim.np + nq) : xs(sim.np + sim.ti[j]);
+  };
+
+  // ---- initial state --------------------------------------------------------------------------------------
+  const Eigen::VectorXd x0 = initial_state(s, plant, sim);
+
+  // ---- sensors ----------------------------------------------------------------------------------------------
+  const std::vector<Channel> channels = truth_channels(s, plant, fx);
   int encoder[kMaxJoints] = {-1, -1};  // each joint's first joint_angle channel
   for (int j = 0; j < nj; ++j)
     for (std::size_t c = 0; c < channels.size(); ++c)
@@ -1204,28 +1367,9 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   Eigen::VectorXd u_ff(nj), tau_c(nj);
 
   // ---- events: commands k/rc, outputs j/ro, applications k/rc + delay ------------------------------------
-  struct Event {
-    double t;
-    long cmd = -1, out = -1, apply = -1;
-  };
-  std::vector<Event> raw;
   const long n_cmd = static_cast<long>(std::floor(T * rc * (1.0 + 1e-12)));
   const long n_out = static_cast<long>(std::floor(T * ro * (1.0 + 1e-12)));
-  for (long k = 0; k <= n_cmd; ++k) raw.push_back({k / rc, k, -1, -1});
-  for (long j = 0; j <= n_out; ++j) raw.push_back({j / ro, -1, j, -1});
-  for (long k = 0; k <= n_cmd && k / rc + delay <= T * (1.0 + 1e-12); ++k) raw.push_back({k / rc + delay, -1, -1, k});
-  std::stable_sort(raw.begin(), raw.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
-  std::vector<Event> events;
-  for (const Event& e : raw) {
-    if (!events.empty() && e.t - events.back().t <= 1e-9) {
-      Event& m = events.back();
-      if (e.cmd >= 0) m.cmd = e.cmd;
-      if (e.out >= 0) m.out = e.out;
-      if (e.apply >= 0) m.apply = e.apply;
-    } else {
-      events.push_back(e);
-    }
-  }
+  const std::vector<Event> events = event_schedule(T, rc, ro, delay, n_cmd, n_out);
   // Open loop the commands are known now: only the applications that change the torque restart CVODE.
   std::vector<JointValues> open_cmd;
   if (!pd) {
@@ -1254,79 +1398,14 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   for (std::size_t i = events.size(); i-- > 0;) next_stop[i] = restart[i] ? events[i].t : next_stop[i + 1];
 
   // ---- CVODE ----------------------------------------------------------------------------------------------------
-  SUNContext raw_ctx = nullptr;
-  if (SUNContext_Create(nullptr, &raw_ctx) != 0) throw SolverError("SUNContext_Create failed", 0.0);
-  ContextPtr ctx(raw_ctx);
-  VectorPtr y(N_VNew_Serial(n, ctx.get()));
-  Eigen::Map<Eigen::VectorXd> x(N_VGetArrayPointer(y.get()), n);
-  x = x0;
-  CvodePtr mem(CVodeCreate(CV_BDF, ctx.get()));
-  if (!mem) throw SolverError("CVodeCreate failed", 0.0);
-  sim.cvode = mem.get();
-  CVodeSetErrHandlerFn(mem.get(), truth_error_handler, &sim);
-  check(CVodeInit(mem.get(), truth_rhs, 0.0, y.get()), "CVodeInit", sim, 0.0);
-  check(CVodeSetUserData(mem.get(), &sim), "CVodeSetUserData", sim, 0.0);
-  VectorPtr atol_v(N_VNew_Serial(n, ctx.get()));
-  {
-    Eigen::Map<Eigen::VectorXd> av(N_VGetArrayPointer(atol_v.get()), n);
-    av.setConstant(atol);
-    av.segment(sim.np, sim.np).setConstant(opt.atol_rate);
-    if (!one)  // the rates of the nodes and of the elbow (every rate but joint 1's and the motor's)
-      av.segment(sim.np + 1, nq - 1).setConstant(opt.atol_flexible_rate > 0.0 ? opt.atol_flexible_rate : 10.0 * opt.atol_rate);
-  }
-  check(CVodeSVtolerances(mem.get(), rtol, atol_v.get()), "CVodeSVtolerances", sim, 0.0);
-  check(CVodeSetMaxNumSteps(mem.get(), s.simulate.max_steps), "CVodeSetMaxNumSteps", sim, 0.0);
-  if (s.simulate.max_step > 0.0) check(CVodeSetMaxStep(mem.get(), s.simulate.max_step), "CVodeSetMaxStep", sim, 0.0);
-  MatrixPtr A(SUNDenseMatrix(n, n, ctx.get()));  // required by CVLS for a direct solver, never filled
-  const int nr = n - sim.np;
-  sim.R = Eigen::MatrixXd::Zero(nr, nr);
-  sim.lu.compute(Eigen::MatrixXd::Identity(nr, nr));  // sizes the workspace
-  sim.r = sim.xr = Eigen::VectorXd::Zero(nr);
-  LinSolPtr LS(SUNLinSolNewEmpty(ctx.get()));
-  if (!LS) throw SolverError("SUNLinSolNewEmpty failed", 0.0);
-  LS->content = &sim;
-  LS->ops->gettype = reduced_type;
-  LS->ops->setup = reduced_setup;
-  LS->ops->solve = reduced_solve;
-  LS->ops->free = reduced_free;
-  check(CVodeSetLinearSolver(mem.get(), LS.get(), A.get()), "CVodeSetLinearSolver", sim, 0.0);
-  check(CVodeSetLinSysFn(mem.get(), truth_linsys), "CVodeSetLinSysFn", sim, 0.0);
+  TruthCvode cv;
+  start_cvode(cv, sim, x0, s, opt);
+  Eigen::Map<Eigen::VectorXd> x(N_VGetArrayPointer(cv.y.get()), n);
+  void* const mem = cv.mem.get();
+  N_Vector y = cv.y.get();
 
   // ---- output tables ---------------------------------------------------------------------------------------
-  TruthRecording rec;
-  for (int j = 0; j < nj; ++j)
-    rec.input_columns.push_back(static_cast<int>(s.input.columns.size()) > j ? s.input.columns[j]
-                                                                              : "tau" + std::to_string(j + 1));
-  rec.input_column = rec.input_columns[0];
-  rec.table.names = {"t"};
-  for (const std::string& c : rec.input_columns) rec.table.names.push_back(c);
-  // the noise-free companions: one link keeps the names it always had, two links number them per joint/link
-  auto numbered = [&](const std::string& base) {
-    std::vector<std::string> v;
-    if (one) v.push_back(base);
-    else
-      for (int j = 1; j <= nj; ++j) v.push_back(base + std::to_string(j));
-    return v;
-  };
-  rec.truth.names = {"t"};
-  for (const char* base : {"theta", "theta_motor", "dtheta", "tip_deflection", "tau_command", "tau_applied"}) {
-    if (!one && std::string(base) == "theta_motor") {  // joint 1's motor (the drive's joint)
-      rec.truth.names.push_back(base);
-      continue;
-    }
-    for (const std::string& name : numbered(base)) rec.truth.names.push_back(name);
-  }
-  for (const Channel& c : channels) {
-    if (c.name == "t" || std::find(rec.input_columns.begin(), rec.input_columns.end(), c.name) != rec.input_columns.end())
-      throw InputError("sensor '" + c.name + "': its column name clashes with the recording's t/input column");
-    rec.table.names.push_back(c.name);
-    rec.truth.names.push_back(c.name);
-  }
-  for (const char* e : {"kinetic_energy", "potential_energy", "dissipated_energy", "input_work"}) rec.truth.names.push_back(e);
-  rec.table.columns.assign(rec.table.names.size(), {});
-  rec.truth.columns.assign(rec.truth.names.size(), {});
-  for (auto* tab : {&rec.table, &rec.truth})
-    for (auto& col : tab->columns) col.reserve(static_cast<std::size_t>(n_out) + 1);
+  TruthRecording rec = recording_tables(s, channels, nj, n_out);
 
   Gaussian gauss(opt.seed);
   std::vector<double> clean(channels.size()), measured(channels.size());
@@ -1374,16 +1453,16 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
   long stats_steps = 0;
   auto accumulate = [&]() {
     long v = 0;
-    CVodeGetNumSteps(mem.get(), &v);
+    CVodeGetNumSteps(mem, &v);
     stats_steps += v;
   };
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& ev = events[i];
     if (ev.t > t) {
       const double stop = next_stop[i];
-      check(CVodeSetStopTime(mem.get(), std::max(stop, ev.t)), "CVodeSetStopTime", sim, t);
+      check(CVodeSetStopTime(mem, std::max(stop, ev.t)), "CVodeSetStopTime", sim, t);
       sunrealtype tret = t;
-      check(CVode(mem.get(), ev.t, y.get(), &tret, CV_NORMAL), "CVode", sim, tret, mem.get());
+      check(CVode(mem, ev.t, y, &tret, CV_NORMAL), "CVode", sim, tret, mem);
       t = ev.t;
     }
     if (ev.cmd >= 0 || ev.out >= 0) measure();
@@ -1409,7 +1488,7 @@ TruthRecording record_model(const Scenario& s, const TruthModel& plant, const Tr
       if (v != sim.applied) {
         sim.applied = v;
         accumulate();
-        check(CVodeReInit(mem.get(), t, y.get()), "CVodeReInit", sim, t);
+        check(CVodeReInit(mem, t, y), "CVodeReInit", sim, t);
         sim.ncfn_seen = 0;
         ++rec.restarts;
       }

@@ -8,15 +8,13 @@
 #include <string>
 
 #include "flexlink/error.hpp"
-#include "detail/format.hpp"
+#include "flexlink/format.hpp"
 #include "truth/detail/truth_curvature.hpp"
 #include "truth/detail/truth_damping.hpp"
 #include "truth/detail/truth_gauss.hpp"
 #include "truth/detail/truth_mesh.hpp"
 
 namespace flexlink {
-
-using detail::num;
 
 namespace {
 
@@ -60,7 +58,7 @@ void TwoLinkTruthPlant::hermite(const Link& L, int e, double xi, Eigen::Vector4d
 
 void TwoLinkTruthPlant::build_link(Link& L, const LinkSpec& link, double factor, int elements) {
   L.l = link.length;
-  if (!(L.l > 0.0) || !std::isfinite(L.l)) throw InputError("length must be > 0, got " + num(L.l));
+  if (!(L.l > 0.0) || !std::isfinite(L.l)) throw InputError("length must be > 0, got " + format_number(L.l));
   detail::ElementMesh mesh = detail::element_mesh(link, L.l, elements, factor, "");
   L.nodes = std::move(mesh.nodes);
   L.rho = std::move(mesh.rho);
@@ -76,7 +74,7 @@ void TwoLinkTruthPlant::build_link(Link& L, const LinkSpec& link, double factor,
   }
   for (const PointMass& pm : link.point_masses) {
     if (!(pm.position > 0.0 && pm.position <= L.l * (1 + 1e-12)) || !(pm.mass >= 0.0))
-      throw InputError("point mass at " + num(pm.position) + " m must lie in (0, length] with mass >= 0");
+      throw InputError("point mass at " + format_number(pm.position) + " m must lie in (0, length] with mass >= 0");
     const int e = element_of(L, std::min(pm.position, L.l) - 1e-15 * L.l);
     add_point(L, e, std::clamp((pm.position - L.nodes[e]) / L.h[e], 0.0, 1.0), pm.mass);
   }
@@ -123,14 +121,14 @@ TwoLinkTruthPlant::TwoLinkTruthPlant(const ArmSpec& arm, const TruthEffects& fx,
   if (elements < 1 || elements > 400)
     throw InputError("truth plant: elements = " + std::to_string(elements) + " should be in [1, 400]");
   const double factor = fx.stiffness_error.factor;
-  if (!(factor > 0.0)) throw InputError("truth plant: stiffness_error factor must be > 0, got " + num(factor));
+  if (!(factor > 0.0)) throw InputError("truth plant: stiffness_error factor must be > 0, got " + format_number(factor));
   J_h1_ = arm.links[0].hub.inertia;
   J_h2_ = arm.links[1].hub.inertia;
   const double m_h2 = arm.links[1].hub.mass;
   const double Mp = arm.payload.mass + fx.payload_mass.mass;
   I_p_ = arm.payload.inertia + fx.payload_mass.inertia;
   if (!(Mp >= 0.0) || !(I_p_ >= 0.0))
-    throw InputError("truth plant: payload mass " + num(Mp) + " kg and inertia " + num(I_p_) + " kg m^2 must be >= 0");
+    throw InputError("truth plant: payload mass " + format_number(Mp) + " kg and inertia " + format_number(I_p_) + " kg m^2 must be >= 0");
   if (!(J_h1_ >= 0.0) || !(J_h2_ >= 0.0) || !(m_h2 >= 0.0))
     throw InputError("truth plant: hub masses and inertias must be >= 0");
   g_ = arm.gravity + Eigen::Vector2d(0.0, -9.81 * std::sin(fx.gravity.tilt));

@@ -91,7 +91,10 @@ struct TruthEffects {
   //! Noise on every channel without its own `noise` entry, at its kind's default (default_noise_std).
   bool default_noise = false;
 
-  //! The names of the effects set (vocabulary order), e.g. {"coulomb_friction", "sensor_gain"}.
+  //! The effects set (vocabulary order), each as its name and its parameters in words, e.g.
+  //! {"coulomb_friction", "torque 0.02 N m, velocity 0.01 rad/s"}, {"sensor_gain", "hub_angle 1.04"}.
+  std::vector<std::pair<std::string, std::string>> set() const;
+  //! Their names, e.g. {"coulomb_friction", "sensor_gain"}.
   std::vector<std::string> active() const;
 };
 
