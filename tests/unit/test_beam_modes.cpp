@@ -6,6 +6,7 @@
 #include "flexlink/modes/beam_modes.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
+#include "support/arms.hpp"
 
 using namespace flexlink;
 
@@ -16,15 +17,6 @@ BeamParameters unit_beam(bool clamped) {
   p.linear_density = 1.0;
   p.flexural_rigidity = 1.0;
   p.base = clamped ? BeamBase::Clamped : BeamBase::Hub;
-  return p;
-}
-BeamParameters deluca_panzer() {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
   return p;
 }
 // The printed characteristic equation of seed 003, divided by cosh(λ)·max(1, β⁷ scale) to stay bounded.
@@ -84,7 +76,7 @@ TEST(BeamModes, UnconstrainedRootsSolvePrinted633) {
 
 // De Luca-Panzer arm: f = 4.05, 12.34, 22.87 Hz (published; within 0.5 %).
 TEST(BeamModes, DeLucaPanzerFrequencies) {
-  const BeamModes m(deluca_panzer(), 3);
+  const BeamModes m(test::deluca_panzer_beam(), 3);
   const double f[] = {4.05, 12.34, 22.87};
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(m.omega(i) / (2 * M_PI) / f[i], 1.0, 5e-3) << "mode " << i + 1;
 }
@@ -94,7 +86,7 @@ TEST(BeamModes, DeLucaPanzerFrequencies) {
 // the printed equation finds the same number of roots below λ_20 (none missed, none extra).
 TEST(BeamModes, DeLucaPanzerPrintedCharacteristicEquation) {
   for (double Jp : {0.0, 2e-4}) {
-    BeamParameters p = deluca_panzer();
+    BeamParameters p = test::deluca_panzer_beam();
     p.tip_inertia = Jp;
     const auto lam = beam_eigenvalues(p, 20);
     double scale = 1.0;
@@ -119,7 +111,7 @@ TEST(BeamModes, DeLucaPanzerPrintedCharacteristicEquation) {
 
 // Each shape satisfies the four boundary conditions of beam_modes.hpp (relative to the terms' size).
 TEST(BeamModes, ShapesSatisfyBoundaryConditions) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.tip_inertia = 1e-4;
   const BeamModes m(p, 6);
   const double EI = p.flexural_rigidity, l = p.length;
@@ -144,7 +136,7 @@ TEST(BeamModes, ShapesSatisfyBoundaryConditions) {
 // Derivatives agree with central differences of the next lower one (h = 1e-5 ℓ, tolerance 1e-6 of the
 // derivative's scale β^d max|φ|).
 TEST(BeamModes, DerivativesMatchFiniteDifferences) {
-  const BeamModes m(deluca_panzer(), 5);
+  const BeamModes m(test::deluca_panzer_beam(), 5);
   const double h = 1e-5 * m.length();
   for (double x : {0.1, 0.33, 0.5, 0.69}) {
     const Eigen::MatrixXd lo = [&] { Eigen::MatrixXd a(5, 4); m.evaluate(x - h, a); return a; }();
@@ -184,7 +176,7 @@ TEST(ModalIntegrals, ClampedFreeOrthonormality) {
 // Unconstrained modes are orthonormal in the full generalised mass (hub and payload included) and
 // orthogonal to the rigid rotation Y_0 = x.
 TEST(ModalIntegrals, UnconstrainedOrthogonality) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.tip_inertia = 3e-4;
   const BeamModes m(p, 12);
   const ModalIntegrals mi = modal_integrals(m, p.linear_density, p.flexural_rigidity);

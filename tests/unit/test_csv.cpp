@@ -16,6 +16,7 @@
 
 #include "flexlink/error.hpp"
 #include "flexlink/io/csv.hpp"
+#include "support/temp_dir.hpp"
 
 namespace {
 
@@ -23,26 +24,7 @@ namespace fs = std::filesystem;
 using flexlink::CsvTable;
 using flexlink::InputError;
 
-//! A fresh folder under the system temp dir, removed with everything in it at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device entropy;
-    path_ = fs::temp_directory_path() / ("flexlink_csv_test_" + std::to_string(entropy()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string file(const std::string& name) const { return (path_ / name).string(); }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using flexlink::test::TempDir;
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

@@ -16,6 +16,7 @@
 #include "flexlink/modes/fem_modes.hpp"
 #include "flexlink/modes/modal_integrals.hpp"
 #include "support/count_malloc.hpp"
+#include "support/arms.hpp"
 using flexlink::test::g_heap_allocations;
 
 using namespace flexlink;
@@ -29,18 +30,6 @@ BeamParameters unit_beam(BeamBase base, BeamTip tip = BeamTip::Loaded) {
   p.flexural_rigidity = 1.0;
   p.base = base;
   p.tip = tip;
-  return p;
-}
-
-//! De Luca-Panzer arm (seed 003 sect. 5): ℓ 0.7, ρ 2.975, EI 2.4507, J_0 1.95e-3, M_p 0.117.
-BeamParameters deluca_panzer() {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  p.base = BeamBase::Hub;
   return p;
 }
 
@@ -92,8 +81,8 @@ TEST(FemModes, ClampedConvergesMonotonicallyFromAboveToTheExactFrequencies) {
 // Unconstrained De Luca-Panzer arm, 32 elements: ω_1..3 to 1e-5, k_j = Y_j'(0) and φ_j at 5 points
 // (relative to the shape's peak there) to 1e-4 of BeamModes.
 TEST(FemModes, DeLucaPanzerMatchesTheExactUnconstrainedModes) {
-  const BeamModes exact(deluca_panzer(), 3);
-  const FemModes f = fem(deluca_panzer(), 32, 3);
+  const BeamModes exact(test::deluca_panzer_beam(), 3);
+  const FemModes f = fem(test::deluca_panzer_beam(), 32, 3);
   const std::vector<double> xs = points(0.7, 5);
   for (int j = 0; j < 3; ++j) {
     double shape_error = 0.0;
@@ -123,7 +112,7 @@ TEST(FemModes, DeLucaPanzerMatchesTheExactUnconstrainedModes) {
 // A payload with first moment and inertia about the tip (S_p = 0.02, J_p = 3e-3: the [[M_p, S_p], [S_p, J_p]]
 // block) on a hub base and a pinned-tip variant: 64 elements match BeamModes' ω to 1e-6 and k_j to 1e-5.
 TEST(FemModes, PayloadWithFirstMomentAndInertia) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.tip_mass = 0.2;
   p.tip_first_moment = 0.02;
   p.tip_inertia = 3e-3;
@@ -143,7 +132,7 @@ TEST(FemModes, PayloadWithFirstMomentAndInertia) {
 // Pinned-pinned uniform link: ω_j → (jπ)² √(EI/ρℓ⁴) from above as the mesh is halved (1e-6 at 64
 // elements) and Y_j → √(2/ρℓ) sin(jπx/ℓ) (unit mass, φ'(0) > 0), 1e-6 at 64 elements.
 TEST(FemModes, PinnedPinnedGivesTheSineModes) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.hub_inertia = p.tip_mass = 0.0;
   p.base = BeamBase::Pinned;
   p.tip = BeamTip::Pinned;
@@ -172,7 +161,7 @@ TEST(FemModes, PinnedPinnedGivesTheSineModes) {
 // Pinned base, free tip (the rigid mode about the pin is dropped), 64 elements: frequencies to 1e-6 and
 // absolute shapes to 1e-6 of BeamModes.
 TEST(FemModes, PinnedFreeMatchesBeamModesAndDropsTheRigidMode) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.base = BeamBase::Pinned;
   const BeamModes exact(p, 3);
   const FemModes f = fem(p, 64, 3);
@@ -205,7 +194,7 @@ TEST(FemModes, ModalIntegralsAreOrthonormal) {
 
 // Three sections with the same properties give the uniform link's mesh and modes to 1e-12.
 TEST(FemModes, IdenticalSectionsEqualTheUniformLink) {
-  const BeamParameters p = deluca_panzer();
+  const BeamParameters p = test::deluca_panzer_beam();
   const double r = p.linear_density, ei = p.flexural_rigidity;
   const FemModes uniform = fem(p, 10, 4);
   const FemModes split = fem(p, 10, 4, {{0.0, 0.14, r, ei}, {0.14, 0.35, r, ei}, {0.35, 0.7, r, ei}});
@@ -251,7 +240,7 @@ TEST(FemModes, SteppedLinkConvergesAndLiesBetweenItsUniformParts) {
 // Inside elements each derivative is the central difference of the one below (h = 1e-6 ℓ), to 1e-7 of
 // its peak, for φ (hub frame) and for the absolute Y.
 TEST(FemModes, DerivativesAgreeWithCentralDifferences) {
-  const FemModes f = fem(deluca_panzer(), 6, 4);
+  const FemModes f = fem(test::deluca_panzer_beam(), 6, 4);
   const std::vector<double> nodes = f.breakpoints();
   std::vector<double> xs;
   for (std::size_t e = 0; e + 1 < nodes.size(); ++e)
@@ -272,7 +261,7 @@ TEST(FemModes, DerivativesAgreeWithCentralDifferences) {
 // evaluate() is called in inner loops: no heap allocation at all (counted at malloc), and none by Eigen
 // in this file's code (EIGEN_RUNTIME_NO_MALLOC), into a full matrix or a strided block.
 TEST(FemModes, EvaluateAllocatesNothing) {
-  const FemModes f = fem(deluca_panzer(), 24, 5);
+  const FemModes f = fem(test::deluca_panzer_beam(), 24, 5);
   Eigen::MatrixXd out(f.size(), 4), big(f.size() + 3, 6);
   double sum = 0.0;
 #if FLEXLINK_COUNT_MALLOC

@@ -27,6 +27,15 @@ using namespace flexlink;
 
 namespace {
 
+using test::make_link;
+
+// test::two_link (vertical, as in test_multilink), stiffening on.
+ArmSpec two_link(BasisKind kind = BasisKind::Unconstrained, int modes = 2) {
+  ArmSpec arm = test::two_link(kind, modes);
+  arm.geometric_stiffening = true;
+  return arm;
+}
+
 void figure(const std::string& name, double value) {
   std::printf("  [figure] %s = %.6g\n", name.c_str(), value);
   ::testing::Test::RecordProperty(name, std::to_string(value));
@@ -34,31 +43,6 @@ void figure(const std::string& name, double value) {
 
 double rel(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
-}
-
-LinkSpec make_link(double l, double rho, double EI, double hub_mass, double hub_inertia, BasisKind kind, int modes) {
-  LinkSpec s;
-  s.length = l;
-  s.linear_density = rho;
-  s.flexural_rigidity = EI;
-  s.hub.mass = hub_mass;
-  s.hub.inertia = hub_inertia;
-  s.modes.basis = kind;
-  s.modes.count = modes;
-  return s;
-}
-
-// Vertical two-link arm (as in test_multilink), stiffening on.
-ArmSpec two_link(BasisKind kind = BasisKind::Unconstrained, int modes = 2) {
-  ArmSpec arm;
-  arm.links.push_back(make_link(0.5, 1.2, 8.0, 0.5, 0.01, kind, modes));
-  arm.links.push_back(make_link(0.4, 0.8, 5.0, 0.3, 0.002, kind, modes));
-  arm.joints.resize(2);
-  arm.payload.mass = 0.2;
-  arm.payload.inertia = 0.001;
-  arm.gravity = {0.0, -9.81};
-  arm.geometric_stiffening = true;
-  return arm;
 }
 
 // Three links, three bases (pinned-free: φ'(0) ≠ 0; a FEM link with two sections), tilted gravity.

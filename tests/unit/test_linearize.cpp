@@ -24,43 +24,12 @@ using namespace flexlink;
 
 namespace {
 
-LinkSpec make_link(double l, double rho, double EI, double hub_mass, double hub_inertia, BasisKind kind, int modes,
-                   double zeta = 0.0) {
-  LinkSpec s;
-  s.length = l;
-  s.linear_density = rho;
-  s.flexural_rigidity = EI;
-  s.hub.mass = hub_mass;
-  s.hub.inertia = hub_inertia;
-  s.modes.basis = kind;
-  s.modes.count = modes;
-  s.modes.damping_ratio.assign(modes, zeta);
-  return s;
-}
+using test::make_link;
+using test::three_link;
 
-// Two links in a vertical plane (as test_multilink's), and three with mixed bases (pinned-free: B_δ ≠ 0) under
-// tilted gravity.
-ArmSpec two_link(BasisKind kind = BasisKind::Unconstrained, int modes = 2) {
-  ArmSpec arm;
-  arm.links.push_back(make_link(0.5, 1.2, 8.0, 0.5, 0.01, kind, modes, 0.02));
-  arm.links.push_back(make_link(0.4, 0.8, 5.0, 0.3, 0.002, kind, modes, 0.02));
-  arm.joints.resize(2);
-  arm.payload.mass = 0.2;
-  arm.payload.inertia = 0.001;
-  arm.gravity = {0.0, -9.81};
-  return arm;
-}
-ArmSpec three_link() {
-  ArmSpec arm;
-  arm.links.push_back(make_link(0.6, 1.5, 12.0, 0.4, 0.02, BasisKind::Unconstrained, 2));
-  arm.links.push_back(make_link(0.45, 1.0, 6.0, 0.25, 0.004, BasisKind::PinnedFree, 2));
-  arm.links.push_back(make_link(0.3, 0.6, 3.0, 0.15, 0.001, BasisKind::Constrained, 1));
-  arm.joints.resize(3);
-  arm.payload.mass = 0.1;
-  arm.payload.inertia = 5e-4;
-  arm.gravity = {2.0, -9.5};
-  return arm;
-}
+// test::two_link (vertical, as test_multilink's) with 2 % damping in every mode.
+ArmSpec two_link(BasisKind kind = BasisKind::Unconstrained, int modes = 2) { return test::two_link(kind, modes, 0.02); }
+
 ArmSpec with(ArmSpec a, bool stiffening, InertiaApproximation approx = InertiaApproximation::Exact) {
   a.geometric_stiffening = stiffening;
   a.inertia_approximation = approx;

@@ -22,44 +22,9 @@ using namespace flexlink;
 
 namespace {
 
-LinkSpec make_link(double l, double rho, double EI, double hub_mass, double hub_inertia, BasisKind kind, int modes,
-                   double zeta = 0.0) {
-  LinkSpec s;
-  s.length = l;
-  s.linear_density = rho;
-  s.flexural_rigidity = EI;
-  s.hub.mass = hub_mass;
-  s.hub.inertia = hub_inertia;
-  s.modes.basis = kind;
-  s.modes.count = modes;
-  s.modes.damping_ratio.assign(modes, zeta);
-  return s;
-}
-
-// A two-link arm in a vertical plane: 0.5 m and 0.4 m links, hubs, a 0.2 kg payload.
-ArmSpec two_link(BasisKind kind = BasisKind::Unconstrained, int modes = 2, double zeta = 0.0, double ei_scale = 1.0) {
-  ArmSpec arm;
-  arm.links.push_back(make_link(0.5, 1.2, 8.0 * ei_scale, 0.5, 0.01, kind, modes, zeta));
-  arm.links.push_back(make_link(0.4, 0.8, 5.0 * ei_scale, 0.3, 0.002, kind, modes, zeta));
-  arm.joints.resize(2);
-  arm.payload.mass = 0.2;
-  arm.payload.inertia = 0.001;
-  arm.gravity = {0.0, -9.81};
-  return arm;
-}
-
-// Three links with three different bases (pinned-free has φ'(0) ≠ 0: hub and input map differ), tilted gravity.
-ArmSpec three_link() {
-  ArmSpec arm;
-  arm.links.push_back(make_link(0.6, 1.5, 12.0, 0.4, 0.02, BasisKind::Unconstrained, 2));
-  arm.links.push_back(make_link(0.45, 1.0, 6.0, 0.25, 0.004, BasisKind::PinnedFree, 2));
-  arm.links.push_back(make_link(0.3, 0.6, 3.0, 0.15, 0.001, BasisKind::Constrained, 1));
-  arm.joints.resize(3);
-  arm.payload.mass = 0.1;
-  arm.payload.inertia = 5e-4;
-  arm.gravity = {2.0, -9.5};
-  return arm;
-}
+using test::make_link;
+using test::three_link;
+using test::two_link;  // the vertical two-link arm
 
 // n identical links with m modes each (the 6 × 3 arm of the timing figure).
 ArmSpec chain(int links, int modes) {

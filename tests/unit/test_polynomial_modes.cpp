@@ -17,6 +17,7 @@
 #include "flexlink/modes/modal_integrals.hpp"
 #include "flexlink/modes/polynomial_modes.hpp"
 #include "support/count_malloc.hpp"
+#include "support/arms.hpp"
 using flexlink::test::g_heap_allocations;
 
 using namespace flexlink;
@@ -30,18 +31,6 @@ BeamParameters unit_beam(BeamBase base, BeamTip tip = BeamTip::Loaded) {
   p.flexural_rigidity = 1.0;
   p.base = base;
   p.tip = tip;
-  return p;
-}
-
-//! De Luca-Panzer arm (seed 003 sect. 5): ℓ 0.7, ρ 2.975, EI 2.4507, J_0 1.95e-3, M_p 0.117.
-BeamParameters deluca_panzer() {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  p.base = BeamBase::Hub;
   return p;
 }
 
@@ -93,8 +82,8 @@ TEST(PolynomialModes, ClampedConvergesFromAboveAsFunctionsGrow) {
 // points to 1e-10 of BeamModes; hub frame φ(0) = φ'(0) = 0. (The shapes converge more slowly than the
 // frequencies, whose error is quadratic in the shapes': at 16 functions φ_3 is off by 3e-11.)
 TEST(PolynomialModes, DeLucaPanzerMatchesTheExactUnconstrainedModes) {
-  const BeamModes exact(deluca_panzer(), 3);
-  const PolynomialModes poly(deluca_panzer(), {}, 3, 24);
+  const BeamModes exact(test::deluca_panzer_beam(), 3);
+  const PolynomialModes poly(test::deluca_panzer_beam(), {}, 3, 24);
   const std::vector<double> xs = points(0.7, 5);
   for (int j = 0; j < 3; ++j) {
     EXPECT_NEAR(poly.omega(j) / exact.omega(j), 1.0, 1e-10) << "mode " << j + 1;
@@ -110,7 +99,7 @@ TEST(PolynomialModes, DeLucaPanzerMatchesTheExactUnconstrainedModes) {
     EXPECT_GT(poly.shape(0.7)(j), 0.0);  // sign rule
   }
   // Fewer functions: still close, and never below the exact frequencies.
-  const PolynomialModes coarse(deluca_panzer(), {}, 3, 6);
+  const PolynomialModes coarse(test::deluca_panzer_beam(), {}, 3, 6);
   for (int j = 0; j < 3; ++j) EXPECT_GT(coarse.omega(j), exact.omega(j) * (1 - 1e-14));
   EXPECT_NEAR(coarse.omega(0) / exact.omega(0), 1.0, 1e-5);
 }
@@ -118,7 +107,7 @@ TEST(PolynomialModes, DeLucaPanzerMatchesTheExactUnconstrainedModes) {
 // A payload with first moment and inertia about the tip (S_p = 0.02, J_p = 3e-3) on a hub base and a
 // pinned-tip variant: 24 functions match BeamModes' ω to 1e-10, k_j and the shapes to 1e-9.
 TEST(PolynomialModes, PayloadWithFirstMomentAndInertia) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.tip_mass = 0.2;
   p.tip_first_moment = 0.02;
   p.tip_inertia = 3e-3;
@@ -140,7 +129,7 @@ TEST(PolynomialModes, PayloadWithFirstMomentAndInertia) {
 // Pinned-pinned uniform link, 24 functions: ω_j = (jπ)² √(EI/ρℓ⁴) and Y_j = √(2/ρℓ) sin(jπx/ℓ) to 1e-10;
 // pinned base with a free tip matches BeamModes to 1e-10 (the rigid mode is dropped).
 TEST(PolynomialModes, PinnedBasesGiveTheExactModes) {
-  BeamParameters p = deluca_panzer();
+  BeamParameters p = test::deluca_panzer_beam();
   p.hub_inertia = p.tip_mass = 0.0;
   p.base = BeamBase::Pinned;
   p.tip = BeamTip::Pinned;
@@ -153,7 +142,7 @@ TEST(PolynomialModes, PinnedBasesGiveTheExactModes) {
     for (double x : points(l, 7))
       EXPECT_NEAR(poly.shape(x)(j), std::sqrt(2.0 / (p.linear_density * l)) * std::sin(n * x / l), 1e-10);
   }
-  BeamParameters free_tip = deluca_panzer();
+  BeamParameters free_tip = test::deluca_panzer_beam();
   free_tip.base = BeamBase::Pinned;
   const BeamModes exact(free_tip, 3);
   const PolynomialModes pf(free_tip, {}, 3, 24);
@@ -189,7 +178,7 @@ TEST(PolynomialModes, ModalIntegralsAreOrthonormal) {
 // ~ 1/functions (a global polynomial cannot follow the jump of w'' at the step; FEM with 256 elements as
 // reference), and ω_1 lies between the uniform links of each section's properties.
 TEST(PolynomialModes, SectionsIdenticalAndStepped) {
-  const BeamParameters p = deluca_panzer();
+  const BeamParameters p = test::deluca_panzer_beam();
   const double r = p.linear_density, ei = p.flexural_rigidity;
   const PolynomialModes uniform(p, {}, 4, 12);
   const PolynomialModes split(p, {{0.0, 0.14, r, ei}, {0.14, 0.35, r, ei}, {0.35, 0.7, r, ei}}, 4, 12);
@@ -231,7 +220,7 @@ TEST(PolynomialModes, SectionsIdenticalAndStepped) {
 // Each derivative is the central difference of the one below (h = 1e-6 ℓ), to 1e-7 of its peak, for φ
 // (hub frame) and for the absolute Y.
 TEST(PolynomialModes, DerivativesAgreeWithCentralDifferences) {
-  const PolynomialModes poly(deluca_panzer(), {}, 4, 10);
+  const PolynomialModes poly(test::deluca_panzer_beam(), {}, 4, 10);
   const std::vector<double> xs = {0.03, 0.17, 0.35, 0.52, 0.69};
   const double h = 1e-6 * poly.length();
   for (int j = 0; j < poly.size(); ++j)
@@ -249,7 +238,7 @@ TEST(PolynomialModes, DerivativesAgreeWithCentralDifferences) {
 // evaluate() is called in inner loops: no heap allocation at all (counted at malloc), and none by Eigen
 // in this file's code (EIGEN_RUNTIME_NO_MALLOC), into a full matrix or a strided block.
 TEST(PolynomialModes, EvaluateAllocatesNothing) {
-  const PolynomialModes poly(deluca_panzer(), {}, 5, 12);
+  const PolynomialModes poly(test::deluca_panzer_beam(), {}, 5, 12);
   Eigen::MatrixXd out(poly.size(), 4), big(poly.size() + 3, 6);
   double sum = 0.0;
 #if FLEXLINK_COUNT_MALLOC

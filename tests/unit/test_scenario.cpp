@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "support/paths.hpp"
+#include "support/temp_dir.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/io/scenario.hpp"
 
@@ -23,25 +24,7 @@ using flexlink::InputError;
 
 const fs::path kMalformedDir = fs::path(flexlink::test::test_data_dir()) / "scenarios" / "malformed";
 
-//! A fresh folder under the system temp dir, removed with everything in it at the end of the test.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device entropy;
-    path_ = fs::temp_directory_path() / ("flexlink_scenario_test_" + std::to_string(entropy()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using flexlink::test::TempDir;
 
 void write_text(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
