@@ -34,7 +34,9 @@ std::unique_ptr<LinearReplay> LinearReplay::make(const Scenario& model, const Re
   const JointSpec& j = arm.joints[0];
   if (j.friction.coulomb > 0.0 || j.friction.stiction > 0.0) return nullptr;
   if (j.actuator.joint_stiffness > 0.0 && !(j.actuator.motor_inertia > 0.0)) return nullptr;  // DriveChain would refuse it
-  if (j.motor.active()) return nullptr;  // the DC motor drive is not discretised: the CVODE replay takes it
+  // a motor joint is replayed by simulate() (exactly where its drive is linear): this replay's PD and delay handling
+  // are for a torque-driven joint
+  if (j.motor.active()) return nullptr;
 
   std::unique_ptr<LinearReplay> r(new LinearReplay);
   r->model_ = model;

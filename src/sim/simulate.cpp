@@ -353,7 +353,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // ---- event grid: output times, controller samples, input breakpoints ----------------------------
   const double T = opt.duration;
   const long n_out = static_cast<long>(std::floor(T * opt.output_rate * (1.0 + 1e-12)));
-  const std::vector<double> ev = detail::event_grid(input, in.delay, controller ? ctrl_rate : 0.0, T);
+  std::vector<double> ev = detail::event_grid(input, in.delay, controller ? ctrl_rate : 0.0, T);
 
   // ---- the path: exact discretisation where the plant between events is linear time-invariant under a held
   // torque, else CVODE ------------------------------------------------------------------------------------
@@ -361,6 +361,10 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   if (opt.method == SimulationMethod::Exact && !why_not.empty())
     throw InputError("simulate.method: exact does not apply here: " + why_not);
   const bool exact = opt.method != SimulationMethod::Cvode && why_not.empty();
+  // A breakpoint at which a held input keeps its value is no discontinuity: CVODE steps over it instead of stopping
+  // and restarting there (a zoh file's repeated samples, a recording's rests). The exact path keeps every event (its
+  // (Φ, Γ) are cached per interval length).
+  if (!exact && input.piecewise_constant()) ev = detail::without_unchanged_breakpoints(ev, input, n, in.delay, controller ? ctrl_rate : 0.0);
   Eigen::MatrixXd A_lin, B_lin;
   if (exact) {
     const Linearization lin = linearize(plant, Eigen::VectorXd::Zero(nq));  // exact: the plant is linear

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "flexlink/dynamics/one_link.hpp"
@@ -193,4 +194,57 @@ TEST(Simulate, SensorConventions) {
   EXPECT_EQ(r.table.column("enc"), r.table.column("theta1"));
   EXPECT_EQ(r.table.column("endpoint_x"), r.table.column("tip_x"));
   EXPECT_EQ(r.table.column("endpoint_y"), r.table.column("tip_y"));
+}
+
+// A held input that keeps its value at a breakpoint is no discontinuity: CVODE steps over it. A zoh torque sampled at
+// 1 kHz for 1 s that changes three times (0.2 N m to 0.05 s, −0.2 N m on [0.3, 0.35) s, else 0) on a plant CVODE has
+// to integrate (Coulomb friction) restarts 3 times, not at its 999 inner samples, and takes 6409 steps instead of
+// 33046; at rtol 1e-9 it is no further from a tight reference (rtol 1e-13) than the run that restarts at every sample
+// (the same function, not declared piecewise constant): 1.8e-6 against 2.6e-6 of a channel's range (checked: not
+// more, and < 1e-5).
+TEST(Simulate, HeldInputsThatDoNotChangeAreNoRestart) {
+  Scenario s = pulse_scenario();
+  s.arm.joints[0].friction.coulomb = 0.002;
+  s.simulate.duration = 1.0;
+  s.simulate.rtol = 1e-9;
+  s.simulate.atol = 1e-12;
+  s.output.energy = false;
+  s.input.kind = InputKind::Function;
+  s.input.function = [](double t, Eigen::Ref<Eigen::VectorXd> u) {
+    const double k = std::floor(t * 1000.0 + 1e-9) / 1000.0;  // the sample held on [k, k + 1 ms)
+    u(0) = k < 0.05 - 1e-12 ? 0.2 : (k >= 0.3 - 1e-12 && k < 0.35 - 1e-12 ? -0.2 : 0.0);
+  };
+  for (int k = 1; k < 1000; ++k) s.input.function_breakpoints.push_back(k / 1000.0);
+  s.input.function_piecewise_constant = true;
+  const SimulationResult held = simulate(s);
+  EXPECT_FALSE(held.stats.exact);
+  EXPECT_EQ(held.stats.restarts, 3);
+  Scenario every = s;
+  every.input.function_piecewise_constant = false;
+  const SimulationResult all = simulate(every);
+  EXPECT_EQ(all.stats.restarts, 999);
+  EXPECT_LT(held.stats.steps, all.stats.steps);
+  Scenario tight = every;
+  tight.simulate.rtol = 1e-13;
+  tight.simulate.atol = 1e-16;
+  const SimulationResult ref = simulate(tight);
+  auto worst_against_ref = [&](const SimulationResult& r) {
+    double worst = 0.0;
+    for (std::size_t c = 1; c < r.table.columns.size(); ++c) {
+      double range = 0.0, diff = 0.0;
+      for (std::size_t k = 0; k < ref.table.rows(); ++k) {
+        range = std::max(range, std::abs(ref.table.columns[c][k]));
+        diff = std::max(diff, std::abs(r.table.columns[c][k] - ref.table.columns[c][k]));
+      }
+      if (range > 0.0) worst = std::max(worst, diff / range);
+    }
+    return worst;
+  };
+  const double e_held = worst_against_ref(held), e_all = worst_against_ref(all);
+  std::printf("  [figure] held: %zu steps, %.3g off; restarted at every sample: %zu steps, %.3g off\n",
+              static_cast<std::size_t>(held.stats.steps), e_held, static_cast<std::size_t>(all.stats.steps), e_all);
+  RecordProperty("held_error", std::to_string(e_held));
+  RecordProperty("every_sample_error", std::to_string(e_all));
+  EXPECT_LE(e_held, e_all);
+  EXPECT_LT(e_held, 1e-5);
 }
