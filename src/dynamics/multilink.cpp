@@ -855,6 +855,13 @@ void MultilinkPlant::check_forward_sizes(const VecRef& q, const VecRef& qd, cons
 }
 
 void MultilinkPlant::throw_singular(const VecRef& q) const {
+  // (the error path: the factorisation of H(0) below may allocate)
+  if (!q.allFinite())
+    throw Error("multilink model: q = " + format_vector(q) + " is not finite (the motion diverged)");
+  if (Eigen::LLT<Eigen::MatrixXd>(Hc_).info() == Eigen::Success)  // the arm has mass: H(0) is positive definite
+    throw InputError("multilink model: the inertia matrix H(q) is not positive definite at q = " + format_vector(q) +
+                     ", a deflection beyond what the model holds (H(0) is positive definite: the motion diverged, or an "
+                     "inertia approximation left its range)");
   throw InputError("multilink model: the inertia matrix H(q) is not positive definite at q = " + format_vector(q) +
                    " (links, hubs or payload without mass or inertia?)");
 }

@@ -527,6 +527,36 @@ TEST(Multilink, SingularInertiaIsInputError) {
   }
 }
 
+// A state a motion diverged to is named as such, not as an arm without mass: a non-finite q is an Error (a failure
+// while running, exit code 1) saying so; a finite q where H̃ loses definiteness on an arm that has mass (H(0) positive
+// definite) — approximation (b) with the elbow at 1.5 rad, far beyond its ~0.3 rad — says the deflection is beyond
+// what the model holds.
+TEST(Multilink, ADivergedStateIsNamedAsOne) {
+  const MultilinkPlant p(two_link(BasisKind::Unconstrained, 1));
+  Eigen::VectorXd q(4), qd = Eigen::VectorXd::Zero(4), qdd(4), u = Eigen::VectorXd::Zero(2);
+  q << 0.1, 0.2, std::nan(""), 0.0;
+  try {
+    p.forward_dynamics(q, qd, u, qdd);
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    FAIL() << "a diverged state is not bad input: " << e.what();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is not finite (the motion diverged)"), std::string::npos) << e.what();
+  }
+  ArmSpec frozen = two_link(BasisKind::Unconstrained, 1);
+  frozen.inertia_approximation = InertiaApproximation::ConstantDeltaDelta;
+  const MultilinkPlant b(frozen);
+  q << 0.0, 1.5, 0.05, 0.05;
+  try {
+    b.forward_dynamics(q, qd, u, qdd);
+    FAIL() << "no exception; q̈ = " << qdd.transpose();
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("beyond what the model holds"), std::string::npos) << what;
+    EXPECT_EQ(what.find("without mass"), std::string::npos) << what;
+  }
+}
+
 // make_plant builds a MultilinkPlant for two or more links and a OneLinkPlant for one.
 TEST(Multilink, MakePlantDispatches) {
   EXPECT_NE(dynamic_cast<MultilinkPlant*>(make_plant(two_link()).get()), nullptr);
