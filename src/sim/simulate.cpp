@@ -45,10 +45,9 @@ struct Integration {
   std::string last_error;           // CVODE's own message, captured instead of printed
   std::exception_ptr failure;       // an exception thrown inside rhs(), rethrown after CVODE returns
 
-  double delay = 0.0;  // the open-loop input's delay (one for all joints)
-  // Commanded joint torque at t for state x: open-loop input (delayed) + controller.
+  // Commanded joint torque at t for state x: open-loop input (delayed by the drive) + controller.
   void torque(double t, const double* x, Eigen::VectorXd& out) {
-    input->evaluate((input->piecewise_constant() ? segment_mid : t) - delay, u_ff);
+    input->evaluate((input->piecewise_constant() ? segment_mid : t) - drive->delay(), u_ff);
     out = u_ff;
     if (controller) {
       if (continuous) {
@@ -265,8 +264,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   in.nq = nq;
   in.drive = &drive;
   in.nx = drive.states();
-  in.delay = drive.delay();
-  if (in.delay > 0.0 && controller)
+  if (drive.delay() > 0.0 && controller)
     throw InputError("joints[0].actuator.delay: a delay acts on the open-loop input only; remove the controller or the delay");
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(in.nx);
   const auto th = sized(s.initial.theta, n, "initial.theta"), thd = sized(s.initial.theta_dot, n, "initial.theta_dot");
@@ -353,7 +351,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // ---- event grid: output times, controller samples, input breakpoints ----------------------------
   const double T = opt.duration;
   const long n_out = static_cast<long>(std::floor(T * opt.output_rate * (1.0 + 1e-12)));
-  std::vector<double> ev = detail::event_grid(input, in.delay, controller ? ctrl_rate : 0.0, T);
+  std::vector<double> ev = detail::event_grid(input, drive.delay(), controller ? ctrl_rate : 0.0, T);
 
   // ---- the path: exact discretisation where the plant between events is linear time-invariant under a held
   // torque, else CVODE ------------------------------------------------------------------------------------
@@ -364,7 +362,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   // A breakpoint at which a held input keeps its value is no discontinuity: CVODE steps over it instead of stopping
   // and restarting there (a zoh file's repeated samples, a recording's rests). The exact path keeps every event (its
   // (Φ, Γ) are cached per interval length).
-  if (!exact && input.piecewise_constant()) ev = detail::without_unchanged_breakpoints(ev, input, n, in.delay, controller ? ctrl_rate : 0.0);
+  if (!exact && input.piecewise_constant()) ev = detail::without_unchanged_breakpoints(ev, input, n, drive.delay(), controller ? ctrl_rate : 0.0);
   Eigen::MatrixXd A_lin, B_lin;
   if (exact) {
     const Linearization lin = linearize(plant, Eigen::VectorXd::Zero(nq));  // exact: the plant is linear

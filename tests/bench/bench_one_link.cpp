@@ -23,13 +23,7 @@ BENCHMARK(OneLinkForwardDynamics);
 
 // Smooth bang-bang plan (case (a), two-stage scaling) of π/2 in 2 s with n_e modes (target < 1 ms).
 static void SmoothBangBangPlan(benchmark::State& state) {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  const FlatOutputModel m = flat_output_model(BeamModes(p, static_cast<int>(state.range(0))));
+  const FlatOutputModel m = flat_output_model(BeamModes(test::deluca_panzer_beam(), static_cast<int>(state.range(0))));
   for (auto _ : state) {
     const FlatOutputPlan plan = smooth_bang_bang_for_duration(m, 1.5707963267948966, 2.0, {0.27845, 0.2});
     benchmark::DoNotOptimize(plan.y(2.0));

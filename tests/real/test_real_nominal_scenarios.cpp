@@ -11,6 +11,7 @@
 #include "flexlink/io/run.hpp"
 #include "flexlink/io/scenario.hpp"
 #include "support/real_data.hpp"
+#include "support/tables.hpp"
 
 namespace flexlink {
 using test::recording_of;
@@ -79,15 +80,7 @@ TEST(RealNominalScenarios, Asen2003RotflexAdvancesExactly) {
   tight.simulate.atol = 1e-18;
   const SimulationResult cvode = simulate(tight);
   ASSERT_EQ(exact.table.rows(), cvode.table.rows());
-  double worst = 0.0;
-  for (std::size_t c = 1; c < exact.table.columns.size(); ++c) {
-    double range = 0.0, diff = 0.0;
-    for (std::size_t r = 0; r < cvode.table.rows(); ++r) {
-      range = std::max(range, std::abs(cvode.table.columns[c][r]));
-      diff = std::max(diff, std::abs(exact.table.columns[c][r] - cvode.table.columns[c][r]));
-    }
-    if (range > 0.0) worst = std::max(worst, diff / range);
-  }
+  const double worst = test::worst_channel_difference(exact.table, cvode.table);
   RecordProperty("worst_relative_difference", std::to_string(worst));
   EXPECT_LT(worst, 1e-8);
 }

@@ -36,6 +36,17 @@ inline BeamParameters deluca_panzer_beam(bool clamped = false, double Jp = 0.0) 
   return p;
 }
 
+//! A unit beam (ℓ = ρ = EI = 1) with the given ends.
+inline BeamParameters unit_beam(BeamBase base, BeamTip tip = BeamTip::Loaded) {
+  BeamParameters p;
+  p.length = 1.0;
+  p.linear_density = 1.0;
+  p.flexural_rigidity = 1.0;
+  p.base = base;
+  p.tip = tip;
+  return p;
+}
+
 //! A uniform link with a hub and `modes` modes of `kind`, each damped by ζ.
 inline LinkSpec make_link(double l, double rho, double EI, double hub_mass, double hub_inertia, BasisKind kind, int modes,
                           double zeta = 0.0) {

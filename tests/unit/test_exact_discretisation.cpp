@@ -11,22 +11,35 @@
 #include "flexlink/sim/drive_chain.hpp"
 #include "flexlink/io/run.hpp"
 #include "support/paths.hpp"
+#include "support/tables.hpp"
 
 namespace flexlink {
 namespace {
 
 std::string scenario_path(const std::string& name) { return test::source_dir() + "/data/scenarios/" + name; }
 
-// The largest difference of any channel, relative to that channel's range in `b`.
-double worst_channel_difference(const CsvTable& a, const CsvTable& b, std::string* which) {
-  double worst = 0.0;
-  for (std::size_t c = 1; c < a.columns.size(); ++c) {
-    double range = 0.0, diff = 0.0;
-    for (std::size_t r = 0; r < b.rows(); ++r) range = std::max(range, std::abs(b.columns[c][r]));
-    for (std::size_t r = 0; r < b.rows(); ++r) diff = std::max(diff, std::abs(a.columns[c][r] - b.columns[c][r]));
-    if (range > 0.0 && diff / range > worst) worst = diff / range, *which = a.names[c];
+// `s` advanced exactly, against CVODE BDF at rtol 1e-13, atol 1e-18: within 1e-8 of each channel's range (recorded as
+// LABEL_worst_relative_difference). Returns the exact run.
+SimulationResult expect_exact_as_tight_cvode(const std::string& label, const Scenario& s) {
+  const SimulationResult exact = simulate(s);
+  EXPECT_TRUE(exact.stats.exact) << label << ": " << exact.stats.exact_blocker;
+  Scenario tight = s;
+  tight.simulate.method = SimulationMethod::Cvode;
+  tight.simulate.rtol = 1e-13;
+  tight.simulate.atol = 1e-18;
+  const SimulationResult cvode = simulate(tight);
+  EXPECT_FALSE(cvode.stats.exact);
+  if (exact.table.rows() != cvode.table.rows()) {
+    ADD_FAILURE() << label << ": " << exact.table.rows() << " rows against " << cvode.table.rows();
+    return exact;
   }
-  return worst;
+  std::string which;
+  const double d = test::worst_channel_difference(exact.table, cvode.table, &which);
+  char shown[64];
+  std::snprintf(shown, sizeof shown, "%.3g (%s)", d, which.c_str());
+  ::testing::Test::RecordProperty(label + "_worst_relative_difference", shown);
+  EXPECT_LT(d, 1e-8) << label << ": " << which;
+  return exact;
 }
 
 TEST(ExactDiscretisation, EqualsCvodeOnEveryShippedLinearScenario) {
@@ -37,21 +50,7 @@ TEST(ExactDiscretisation, EqualsCvodeOnEveryShippedLinearScenario) {
   for (const char* file : {"aluminium_clamped.yaml", "deluca_panzer_state_feedback.yaml", "deluca_panzer_observer.yaml"}) {
     Scenario s = load_scenario(scenario_path(file));
     s.simulate.duration = 1.0;
-    const SimulationResult exact = simulate(s);
-    EXPECT_TRUE(exact.stats.exact) << file << ": " << exact.stats.exact_blocker;
-    Scenario tight = s;
-    tight.simulate.method = SimulationMethod::Cvode;
-    tight.simulate.rtol = 1e-13;
-    tight.simulate.atol = 1e-18;
-    const SimulationResult cvode = simulate(tight);
-    EXPECT_FALSE(cvode.stats.exact);
-    ASSERT_EQ(exact.table.rows(), cvode.table.rows());
-    std::string which;
-    const double d = worst_channel_difference(exact.table, cvode.table, &which);
-    char shown[64];
-    std::snprintf(shown, sizeof shown, "%.3g (%s)", d, which.c_str());
-    RecordProperty(std::string(file) + "_worst_relative_difference", shown);
-    EXPECT_LT(d, 1e-8) << file << ": " << which;
+    const SimulationResult exact = expect_exact_as_tight_cvode(file, s);
     const auto plant = make_plant(s.arm);
     EXPECT_NE(simulation_summary(*plant, s, exact, "").find("Advanced exactly"), std::string::npos);
   }
@@ -112,22 +111,8 @@ TEST(ExactDiscretisation, LinearDrivesAdvanceExactly) {
   // the first second.
   for (const auto& [label, s] : {std::pair<const char*, Scenario>{"lag_and_spring", with_drive(lag_and_spring(), MotorSpec{})},
                                  std::pair<const char*, Scenario>{"voltage_motor", with_drive(ActuatorSpec{}, voltage_motor())}}) {
-    const SimulationResult exact = simulate(s);
-    EXPECT_TRUE(exact.stats.exact) << label << ": " << exact.stats.exact_blocker;
+    const SimulationResult exact = expect_exact_as_tight_cvode(label, s);
     EXPECT_LT(exact.q().col(0).cwiseAbs().maxCoeff(), 1.0) << label << ": the loop must be stable (set point 0.5 rad), else the comparison means nothing";
-    Scenario tight = s;
-    tight.simulate.method = SimulationMethod::Cvode;
-    tight.simulate.rtol = 1e-13;
-    tight.simulate.atol = 1e-18;
-    const SimulationResult cvode = simulate(tight);
-    ASSERT_FALSE(cvode.stats.exact);
-    ASSERT_EQ(exact.table.rows(), cvode.table.rows());
-    std::string which;
-    const double d = worst_channel_difference(exact.table, cvode.table, &which);
-    char shown[64];
-    std::snprintf(shown, sizeof shown, "%.3g (%s)", d, which.c_str());
-    RecordProperty(std::string(label) + "_worst_relative_difference", shown);
-    EXPECT_LT(d, 1e-8) << label << ": " << which;
   }
 }
 

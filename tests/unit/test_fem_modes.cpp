@@ -23,15 +23,7 @@ using namespace flexlink;
 
 namespace {
 
-BeamParameters unit_beam(BeamBase base, BeamTip tip = BeamTip::Loaded) {
-  BeamParameters p;
-  p.length = 1.0;
-  p.linear_density = 1.0;
-  p.flexural_rigidity = 1.0;
-  p.base = base;
-  p.tip = tip;
-  return p;
-}
+using test::unit_beam;
 
 FemModes fem(const BeamParameters& beam, int elements, int count, const std::vector<LinkSection>& sections = {}) {
   FemParameters f;

@@ -8,19 +8,14 @@
 #include "flexlink/modes/quadrature.hpp"
 #include "flexlink/modes/root_finding.hpp"
 #include "flexlink/traj/flat_output.hpp"
+#include "support/arms.hpp"
 
 using namespace flexlink;
 
 namespace {
 using Real = __float128;  // 113-bit mantissa: the reference must be far more precise than double
 FlatOutputModel deluca_panzer(int modes) {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  return flat_output_model(BeamModes(p, modes));
+  return flat_output_model(BeamModes(test::deluca_panzer_beam(), modes));
 }
 
 // δ_i(T) and δ̇_i(T) of (6) under the plan's torque from rest, by Duhamel's integral with 24-point

@@ -155,14 +155,7 @@ TEST(Linearize, OneLinkEqualsLinearModelStateMatrix) {
     const BasisKind kind = clamped ? BasisKind::Constrained : BasisKind::Unconstrained;
     ArmSpec arm = test::deluca_panzer(4, kind, 0.01);
     arm.joints[0].friction.viscous = 0.02;
-    BeamParameters bp;
-    bp.length = 0.7;
-    bp.linear_density = 2.975;
-    bp.flexural_rigidity = 2.4507;
-    bp.hub_inertia = 1.95e-3;
-    bp.tip_mass = 0.117;
-    bp.base = clamped ? BeamBase::Clamped : BeamBase::Hub;
-    const LinearLinkModel lm = linear_link_model(BeamModes(bp, 4), arm.links[0].modes.damping_ratio, 0.02);
+    const LinearLinkModel lm = linear_link_model(BeamModes(test::deluca_panzer_beam(clamped), 4), arm.links[0].modes.damping_ratio, 0.02);
     const int nq = 5;
     const Eigen::MatrixXd Minv = lm.M.inverse();
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * nq, 2 * nq), B = Eigen::MatrixXd::Zero(2 * nq, 1);

@@ -17,23 +17,13 @@ double first_arm_frequency(const OneLinkPlant& plant) {
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(lm.K, lm.M);
   return std::sqrt(es.eigenvalues()(1));
 }
-BeamParameters dp_params(BeamBase base) {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  p.base = base;
-  return p;
-}
 }  // namespace
 
 // The plant's integral-built M equals (6.47) (unconstrained) and (6.52) (constrained) to 1e-10·J, with K, B too.
 TEST(OneLink, MatchesClosedFormLinearModels) {
   for (BasisKind kind : {BasisKind::Unconstrained, BasisKind::Constrained}) {
     const OneLinkPlant plant(test::deluca_panzer(5, kind));
-    const BeamModes modes(dp_params(kind == BasisKind::Constrained ? BeamBase::Clamped : BeamBase::Hub), 5);
+    const BeamModes modes(test::deluca_panzer_beam(kind == BasisKind::Constrained), 5);
     const LinearLinkModel ref = linear_link_model(modes);
     const LinearLinkModel& lm = plant.linear_model();
     EXPECT_LT((lm.M - ref.M).cwiseAbs().maxCoeff(), 1e-10 * ref.J) << to_string(kind);
@@ -83,7 +73,7 @@ TEST(OneLink, PinnedPinnedTipDependsOnJointAngleOnly) {
 // (Rayleigh-Ritz: from above, monotonically): constrained, pinned-free and pinned-pinned with 1, 2, 4, 8 modes,
 // within 1 % at 8 modes; the unconstrained basis is exact with one mode (1e-10).
 TEST(OneLink, AnalyticBasesConvergeToExactFrequency) {
-  const double exact = BeamModes(dp_params(BeamBase::Hub), 1).omega(0);
+  const double exact = BeamModes(test::deluca_panzer_beam(), 1).omega(0);
   EXPECT_NEAR(first_arm_frequency(OneLinkPlant(test::deluca_panzer(1))) / exact, 1.0, 1e-10);
   for (BasisKind kind : {BasisKind::Constrained, BasisKind::PinnedFree, BasisKind::PinnedPinned}) {
     double previous = 1e9;

@@ -47,13 +47,7 @@ OptimalOptions options(OptimalObjective objective, int intervals,
 }
 
 FlatOutputModel planning_model_3() {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = 1.95e-3;
-  p.tip_mass = 0.117;
-  return flat_output_model(BeamModes(p, 3));
+  return flat_output_model(BeamModes(test::deluca_panzer_beam(), 3));
 }
 
 // ∫τ² of a plan by the composite trapezoid rule on 20000 panels plus its breakpoints' neighbourhoods.

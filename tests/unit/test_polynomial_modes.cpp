@@ -24,15 +24,7 @@ using namespace flexlink;
 
 namespace {
 
-BeamParameters unit_beam(BeamBase base, BeamTip tip = BeamTip::Loaded) {
-  BeamParameters p;
-  p.length = 1.0;
-  p.linear_density = 1.0;
-  p.flexural_rigidity = 1.0;
-  p.base = base;
-  p.tip = tip;
-  return p;
-}
+using test::unit_beam;
 
 //! Largest |value| of shape j's derivative d over the points.
 double peak(const ModalBasis& b, int j, int d, const std::vector<double>& xs) {

@@ -9,6 +9,7 @@
 #include "flexlink/modes/beam_modes.hpp"
 #include "flexlink/io/run.hpp"
 #include "support/arms.hpp"
+#include "support/tables.hpp"
 
 using namespace flexlink;
 
@@ -228,19 +229,10 @@ TEST(Simulate, HeldInputsThatDoNotChangeAreNoRestart) {
   tight.simulate.rtol = 1e-13;
   tight.simulate.atol = 1e-16;
   const SimulationResult ref = simulate(tight);
-  auto worst_against_ref = [&](const SimulationResult& r) {
-    double worst = 0.0;
-    for (std::size_t c = 1; c < r.table.columns.size(); ++c) {
-      double range = 0.0, diff = 0.0;
-      for (std::size_t k = 0; k < ref.table.rows(); ++k) {
-        range = std::max(range, std::abs(ref.table.columns[c][k]));
-        diff = std::max(diff, std::abs(r.table.columns[c][k] - ref.table.columns[c][k]));
-      }
-      if (range > 0.0) worst = std::max(worst, diff / range);
-    }
-    return worst;
-  };
-  const double e_held = worst_against_ref(held), e_all = worst_against_ref(all);
+  ASSERT_EQ(held.table.rows(), ref.table.rows());
+  ASSERT_EQ(all.table.rows(), ref.table.rows());
+  const double e_held = test::worst_channel_difference(held.table, ref.table),
+               e_all = test::worst_channel_difference(all.table, ref.table);
   std::printf("  [figure] held: %zu steps, %.3g off; restarted at every sample: %zu steps, %.3g off\n",
               static_cast<std::size_t>(held.stats.steps), e_held, static_cast<std::size_t>(all.stats.steps), e_all);
   RecordProperty("held_error", std::to_string(e_held));

@@ -32,17 +32,17 @@ inline std::vector<double> event_grid(const InputSignal& input, double delay, do
 inline std::vector<double> without_unchanged_breakpoints(const std::vector<double>& events, const InputSignal& input,
                                                          int joints, double delay, double controller_rate) {
   std::vector<double> kept;
-  Eigen::VectorXd before(joints), after(joints);
-  for (std::size_t e = 0; e < events.size(); ++e) {
-    const double t = events[e], previous = e > 0 ? events[e - 1] : 0.0;
+  if (events.empty()) return kept;
+  Eigen::VectorXd before(joints), after(joints);  // the input on the segments ending and starting at events[e]
+  input.evaluate(0.5 * events[0] - delay, before);
+  for (std::size_t e = 0; e + 1 < events.size(); ++e) {
+    const double t = events[e];
     const bool sample = controller_rate > 0.0 && std::abs(t * controller_rate - std::round(t * controller_rate)) < 1e-9;
-    if (e + 1 < events.size() && !sample) {
-      input.evaluate(0.5 * (previous + t) - delay, before);
-      input.evaluate(0.5 * (t + events[e + 1]) - delay, after);
-      if (before == after) continue;
-    }
-    kept.push_back(t);
+    input.evaluate(0.5 * (t + events[e + 1]) - delay, after);
+    if (sample || before != after) kept.push_back(t);
+    before.swap(after);
   }
+  kept.push_back(events.back());
   return kept;
 }
 
