@@ -42,7 +42,7 @@ UnderPd linearise_under_pd(const MultilinkPlant& plant, const Eigen::VectorXd& q
   }
   const int nz = static_cast<int>(T.cols()), nx = 2 * nz;
   Eigen::MatrixXd H(nq, nq), Kq = Eigen::MatrixXd::Zero(nq, nq), C = Eigen::MatrixXd::Zero(n, nq);
-  plant.inertia_matrix(q, H);
+  plant.inertia_matrix(*plant.make_workspace(), q, H);
   const Eigen::MatrixXd K = plant.stiffness_matrix().bottomRightCorner(nf, nf);
   Kq.bottomRightCorner(nf, nf) = K;
   for (int k = 0; k < nq; ++k) {  // the rows the PD reads (joint_angle is linear in q)
@@ -221,6 +221,7 @@ ControllerReads ForcePosition::reads() const {
 void ForcePosition::reset(const Plant& plant) {
   plant_ = dynamic_cast<const MultilinkPlant*>(&plant);
   if (!plant_) throw InputError(std::string(kForcePositionWho) + "needs the multilink model (MultilinkPlant)");
+  ws_ = WorkspaceHandle(plant);
   n_ = plant.joints(), nq_ = plant.dofs(), nf_ = nq_ - n_;
   qM_ = qdM_ = Eigen::VectorXd::Zero(n_);
   if (!g_.setpoint.empty()) qM_ = per_joint(g_.setpoint, n_, "setpoint");
@@ -229,7 +230,7 @@ void ForcePosition::reset(const Plant& plant) {
   q0_ = Eigen::VectorXd::Zero(nq_);
   q0_.head(n_) = design;
   Eigen::MatrixXd H(nq_, nq_);
-  plant.inertia_matrix(q0_, H);
+  plant.inertia_matrix(*plant.make_workspace(), q0_, H);
   const double w = g_.position_bandwidth, z = g_.position_damping;
   kp_ = g_.kp.empty() ? Eigen::VectorXd(w * w * H.diagonal().head(n_)) : per_joint(g_.kp, n_, "kp");  // 900 M̄_ii
   kd_ = g_.kd.empty() ? Eigen::VectorXd(2 * z * w * H.diagonal().head(n_)) : per_joint(g_.kd, n_, "kd");  // 36 M̄_ii
@@ -269,11 +270,11 @@ void ForcePosition::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau
   const auto qd_r = g_.chord_angles ? m.qd.head(n_) : m.joint_rate.head(n_);
   if (g_.motion) g_.motion(m.t, qM_, qdM_);
   q0_.head(n_) = q_r;  // (q_r, 0)
-  plant_->gravity_vector(q0_, grav_);
+  plant_->gravity_vector(*ws_, q0_, grav_);
   tau = kp_.cwiseProduct(qM_ - q_r) + kd_.cwiseProduct(qdM_ - qd_r) + grav_.head(n_);  // (16)
   // force loop (19)-(21): v^F = Ā_rᵀu^F, the integral reset off the surface
   if (lam_d_.size() > 0) {
-    plant_->point_jacobian(n_ - 1, plant_->basis(n_ - 1).length(), q0_, J_);
+    plant_->point_jacobian(*ws_, n_ - 1, plant_->basis(n_ - 1).length(), q0_, J_);
     const double h = 1.0 / g_.rate;
     for (Eigen::Index k = 0; k < lam_d_.size(); ++k) {
       const double lam = m.contact_force(k);

@@ -22,6 +22,7 @@ ControllerReads Inversion::reads() const {
 void Inversion::reset(const Plant& plant) {
   const std::string who = "controller 'inversion': ";
   model_ = gains_.model ? gains_.model.get() : &plant;
+  ws_ = WorkspaceHandle(*model_);
   const int n = model_->joints(), nq = model_->dofs();
   if (model_->joints() != plant.joints() || model_->dofs() != plant.dofs())
     throw InputError(who + "its model has " + std::to_string(nq) + " coordinates, the arm " + std::to_string(plant.dofs()));
@@ -49,10 +50,10 @@ void Inversion::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau) {
   }
   // q̈ = q̈₀ + G u: the accelerations at zero torque and the response to each unit joint torque
   unit_.setZero();
-  model_->forward_dynamics(m.q, m.qd, unit_, qdd0_);
+  model_->forward_dynamics(*ws_, m.q, m.qd, unit_, qdd0_);
   for (Eigen::Index j = 0; j < n; ++j) {
     unit_(j) = 1.0;
-    model_->forward_dynamics(m.q, m.qd, unit_, qdd_);
+    model_->forward_dynamics(*ws_, m.q, m.qd, unit_, qdd_);
     G_.col(j) = qdd_ - qdd0_;
     unit_(j) = 0.0;
   }

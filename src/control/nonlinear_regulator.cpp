@@ -40,24 +40,25 @@ void fourier_basis(double omega, double t, int K, Eigen::Ref<Eigen::RowVectorXd>
 // f = Bᵀu on any motion the arm makes under u.
 struct Residual {
   const Plant& p;
+  const std::unique_ptr<PlantWorkspace> ws;
   Eigen::MatrixXd H;
   Eigen::VectorXd zero, a0;
   explicit Residual(const Plant& plant)
-      : p(plant), H(plant.dofs(), plant.dofs()), zero(Eigen::VectorXd::Zero(plant.joints())), a0(plant.dofs()) {}
+      : p(plant), ws(plant.make_workspace()), H(plant.dofs(), plant.dofs()), zero(Eigen::VectorXd::Zero(plant.joints())), a0(plant.dofs()) {}
   Eigen::VectorXd operator()(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd) {
-    p.inertia_matrix(q, H);
-    p.forward_dynamics(q, qd, zero, a0);
+    p.inertia_matrix(*ws, q, H);
+    p.forward_dynamics(*ws, q, qd, zero, a0);
     return H * (qdd - a0);
   }
   // Bᵀ (dofs × joints) at (q, q̇): H times the acceleration of a unit joint torque
   Eigen::MatrixXd input_matrix(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-    p.inertia_matrix(q, H);
-    p.forward_dynamics(q, qd, zero, a0);
+    p.inertia_matrix(*ws, q, H);
+    p.forward_dynamics(*ws, q, qd, zero, a0);
     Eigen::MatrixXd Bt(p.dofs(), p.joints());
     Eigen::VectorXd u = zero, a(p.dofs());
     for (int j = 0; j < p.joints(); ++j) {
       u(j) = 1.0;
-      p.forward_dynamics(q, qd, u, a);
+      p.forward_dynamics(*ws, q, qd, u, a);
       Bt.col(j) = H * (a - a0);
       u(j) = 0.0;
     }
@@ -156,8 +157,8 @@ RegulatorReference::RegulatorReference(const Plant& model, Exosystem exo, Regula
     sample(P * j / (8.0 * M));
     const Eigen::MatrixXd N = unactuated_rows(f.input_matrix(q, qd), n);
     residual_ = std::max(residual_, (N * f(q, qd, qdd)).cwiseAbs().maxCoeff());
-    model.gravity_vector(q, g);
-    model.inertia_matrix(q, f.H);
+    model.gravity_vector(*f.ws, q, g);
+    model.inertia_matrix(*f.ws, q, f.H);
     scale_ = std::max(scale_, (N * (f.H * qdd)).cwiseAbs().maxCoeff() + (N * (model.stiffness_matrix() * q)).cwiseAbs().maxCoeff() +
                                   (N * g).cwiseAbs().maxCoeff());
   }
@@ -208,6 +209,7 @@ ControllerReads NonlinearRegulator::reads() const {
 void NonlinearRegulator::reset(const Plant& plant) {
   const std::string who = kRegWho;
   model_ = gains_.model ? gains_.model.get() : &plant;
+  ws_ = WorkspaceHandle(*model_);
   const int n = plant.joints(), nq = plant.dofs();
   if (model_->dofs() != nq || model_->joints() != n || gains_.reference->output_matrix().cols() != nq)
     throw InputError(who + "its model or reference has a different number of coordinates than the arm (" + std::to_string(nq) + ")");
@@ -239,8 +241,8 @@ void NonlinearRegulator::reset(const Plant& plant) {
 
 void NonlinearRegulator::nominal_torque(double t) const {
   gains_.reference->state(t, q_d_, qdot_d_, qddot_d_);
-  model_->inertia_matrix(q_d_, H_);
-  model_->forward_dynamics(q_d_, qdot_d_, zero_, a0_);
+  model_->inertia_matrix(*ws_, q_d_, H_);
+  model_->forward_dynamics(*ws_, q_d_, qdot_d_, zero_, a0_);
   a0_ = qddot_d_ - a0_;
   f_.noalias() = H_ * a0_;  // = Bᵀu_d on the reference (6.148)
   ud_.noalias() = Bt_inv_ * f_.head(ud_.size());

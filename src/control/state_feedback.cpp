@@ -110,9 +110,10 @@ void StateFeedback::reset(const Plant& plant) {
 
   // ---- the observer: C, D about q_d by central differences, then L on (Φ, CΦ) ----------------------------
   const Eigen::Index ny = static_cast<Eigen::Index>(design_.outputs.size());
+  const auto ws = plant.make_workspace();
   auto y_at = [&](const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::VectorXd& qdd) {
     Eigen::VectorXd y(ny);
-    design_.output_map(plant, q, qd, qdd, y);
+    design_.output_map(plant, *ws, q, qd, qdd, y);
     return y;
   };
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nq);

@@ -36,10 +36,11 @@ void TipRegulation::reset(const Plant& plant) {
   if (n > 2) throw InputError(std::string(kTip) + "defined for one or two joints (" + std::to_string(n) + " here)");
   const double l1 = plant.basis(0).length(), tip_l = plant.basis(n - 1).length();
   // The tip of the statically deflected arm with its hub angles at θ.
+  const auto ws = plant.make_workspace();
   auto tip_at = [&](const Eigen::VectorXd& theta) {
     Eigen::VectorXd q;
     equilibrium_gravity_torque(plant, std::vector<double>(theta.data(), theta.data() + n), &q);
-    return Eigen::Vector2d(plant.point_position(n - 1, tip_l, q));
+    return Eigen::Vector2d(plant.point_position(*ws, n - 1, tip_l, q));
   };
   const Eigen::Vector2d p = gains_.tip;
   theta_d_ = Eigen::VectorXd::Zero(n);

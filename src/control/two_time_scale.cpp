@@ -19,7 +19,7 @@ const char* kTts = "controller 'two_time_scale': ";
 void fast_subsystem(const Plant& plant, const Eigen::VectorXd& q, Eigen::MatrixXd& A_f, Eigen::MatrixXd& B_f) {
   const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
   Eigen::MatrixXd H(nq, nq);
-  plant.inertia_matrix(q, H);
+  plant.inertia_matrix(*plant.make_workspace(), q, H);
   const Eigen::MatrixXd M = H.llt().solve(Eigen::MatrixXd::Identity(nq, nq));  // (6.123)
   const Eigen::MatrixXd K = plant.stiffness_matrix().bottomRightCorner(ne, ne);
   A_f = Eigen::MatrixXd::Zero(2 * ne, 2 * ne);
@@ -47,6 +47,7 @@ ControllerReads TwoTimeScale::reads() const {
 
 void TwoTimeScale::reset(const Plant& plant) {
   plant_ = &plant;
+  ws_ = WorkspaceHandle(plant);
   const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
   if (ne == 0) throw InputError(std::string(kTts) + "the arm has no deflection coordinates (a rigid arm needs no fast control)");
   for (const LinkSpec& l : plant.arm().links)
@@ -121,8 +122,8 @@ void TwoTimeScale::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau)
   q0_.head(n) = m.q.head(n);
   qd0_.setZero();
   qd0_.head(n) = m.qd.head(n);
-  plant_->inertia_matrix(q0_, H_);
-  plant_->forward_dynamics(q0_, qd0_, zero_u_, qdd0_);
+  plant_->inertia_matrix(*ws_, q0_, H_);
+  plant_->forward_dynamics(*ws_, q0_, qd0_, zero_u_, qdd0_);
   b_.noalias() = -H_ * qdd0_;
   // slow control (6.132)
   a_ = thdd_d_;
@@ -134,8 +135,8 @@ void TwoTimeScale::update(const Measurement& m, Eigen::Ref<Eigen::VectorXd> tau)
   // through u_s — a fast loop the boundary-layer design (6.133) does not see, and which destabilised the two-link arm.
   q0_.head(n) = th_d_;
   qd0_.head(n) = thd_d_;
-  plant_->inertia_matrix(q0_, H_);
-  plant_->forward_dynamics(q0_, qd0_, zero_u_, qdd0_);
+  plant_->inertia_matrix(*ws_, q0_, H_);
+  plant_->forward_dynamics(*ws_, q0_, qd0_, zero_u_, qdd0_);
   b_.noalias() = -H_ * qdd0_;
   h_llt_.compute(H_);
   M_.setIdentity();

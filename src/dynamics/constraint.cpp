@@ -7,7 +7,7 @@
 namespace flexlink {
 
 TipConstraint::TipConstraint(const MultilinkPlant& plant, std::vector<Surface> surfaces)
-    : plant_(&plant), surfaces_(std::move(surfaces)) {
+    : plant_(&plant), surfaces_(std::move(surfaces)), ws_(plant) {
   if (surfaces_.empty()) throw InputError("contact: no surface");
   if (static_cast<int>(surfaces_.size()) > plant.joints())
     throw InputError("contact: " + std::to_string(surfaces_.size()) + " surfaces touched at once, but the arm has only " +
@@ -29,18 +29,18 @@ TipConstraint::TipConstraint(const MultilinkPlant& plant, std::vector<Surface> s
 }
 
 void TipConstraint::gap(const VecRef& q, VecOut phi) const {
-  const Eigen::Vector2d p = plant_->tip_position(q);
+  const Eigen::Vector2d p = plant_->tip_position(*ws_, q);
   for (int k = 0; k < size(); ++k) phi(k) = surfaces_[k].normal.dot(p - surfaces_[k].point);  // (3)
 }
 
 void TipConstraint::jacobian(const VecRef& q, Eigen::Ref<Eigen::MatrixXd> A) const {
   const int last = plant_->joints() - 1;
-  plant_->point_jacobian(last, plant_->basis(last).length(), q, J_);
+  plant_->point_jacobian(*ws_, last, plant_->basis(last).length(), q, J_);
   for (int k = 0; k < size(); ++k) A.row(k).noalias() = surfaces_[k].normal.transpose() * J_;  // [A_r A_f]
 }
 
 void TipConstraint::bias(const VecRef& q, const VecRef& qd, VecOut a) const {
-  const Eigen::Vector2d acc = plant_->tip_acceleration(q, qd, zero_);  // J̇q̇
+  const Eigen::Vector2d acc = plant_->tip_acceleration(*ws_, q, qd, zero_);  // J̇q̇
   for (int k = 0; k < size(); ++k) a(k) = surfaces_[k].normal.dot(acc);
 }
 

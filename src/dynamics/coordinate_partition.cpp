@@ -30,7 +30,8 @@ constexpr double kSingular = 1e-9;  // σ_min(A_r1) / max row norm of A_r below 
 }  // namespace
 
 CoordinatePartition::CoordinatePartition(const TipConstraint& constraint, std::vector<int> dependent)
-    : c_(&constraint), p_(&constraint.plant()), m_(constraint.size()), nq_(constraint.plant().dofs()), dep_(std::move(dependent)) {
+    : c_(&constraint), p_(&constraint.plant()), m_(constraint.size()), nq_(constraint.plant().dofs()), dep_(std::move(dependent)),
+      ws_(constraint.plant()) {
   const int n = p_->joints();
   if (static_cast<int>(dep_.size()) != m_)
     throw InputError("contact.dependent: " + std::to_string(dep_.size()) + " joints for " + std::to_string(m_) +
@@ -139,8 +140,8 @@ void CoordinatePartition::velocities(const VecRef& q, const VecRef& zd, VecOut q
 void CoordinatePartition::evaluate(const VecRef& q, const VecRef& qd, const VecRef& u) const {
   factor(q);
   build_tangent();
-  p_->inertia_matrix(q, H_);
-  p_->forward_dynamics(q, qd, u, qdd_free_);
+  p_->inertia_matrix(*ws_, q, H_);
+  p_->forward_dynamics(*ws_, q, qd, u, qdd_free_);
   f_.noalias() = H_ * qdd_free_;  // f = H q̈_free
   c_->bias(q, qd, bias_);
   s_.setZero();
@@ -221,7 +222,7 @@ void CoordinatePartition::fast_model(const VecRef& q, Eigen::MatrixXd& Hff, Eige
   q0.tail(nq_ - p_->joints()).setZero();
   factor(q0);
   build_tangent();
-  p_->inertia_matrix(q0, H_);
+  p_->inertia_matrix(*ws_, q0, H_);
   const Eigen::MatrixXd Mc = T_.transpose() * H_ * T_;
   const Eigen::MatrixXd Hc = Mc.inverse();  // H_c = M_c⁻¹ (11)-(12); z's δ entries are its last nq − n
   const int nf = nq_ - p_->joints();
@@ -240,7 +241,7 @@ void fast_model(const MultilinkPlant& plant, const VecRef& q, Eigen::MatrixXd& H
   const int n = plant.joints(), nf = plant.dofs() - n;
   q0.tail(nf).setZero();
   Eigen::MatrixXd H(plant.dofs(), plant.dofs());
-  plant.inertia_matrix(q0, H);
+  plant.inertia_matrix(*plant.make_workspace(), q0, H);
   const Eigen::MatrixXd Hinv = H.inverse();
   Hff = Hinv.bottomRightCorner(nf, nf);
   G = (Hinv * plant.input_matrix()).bottomRows(nf);

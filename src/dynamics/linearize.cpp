@@ -44,10 +44,11 @@ Eigen::MatrixXd damping(const Plant& p) {
 // The configuration forces beyond Kq: g(q) and, with geometric stiffening, the exact curvature's ∂U_4/∂q — what
 // the static equilibrium balances and whose Jacobian (with K) is the stiffness of (6.99).
 void potential_force(const Plant& p, const Eigen::VectorXd& q, Eigen::VectorXd& g) {
-  p.gravity_vector(q, g);
+  const auto ws = p.make_workspace();  // (a workspace of its own, like every function here: they run in threads)
+  p.gravity_vector(*ws, q, g);
   if (const MultilinkPlant* m = as_multilink(p); m && m->geometric_stiffening()) {
     Eigen::VectorXd f(q.size());
-    m->nonlinear_elastic_force(q, f);
+    m->nonlinear_elastic_force(*ws, q, f);
     g += f;
   }
 }
@@ -60,7 +61,7 @@ Eigen::MatrixXd gravity_jacobian(const Plant& plant, const Eigen::VectorXd& q) {
   const int nq = plant.dofs();
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(nq, nq);
   if (const MultilinkPlant* m = as_multilink(plant)) {
-    m->gravity_jacobian(q, G);
+    m->gravity_jacobian(*m->make_workspace(), q, G);
     return G;
   }
   // One-link model (one_link.hpp): U_g = −g_0ᵀR(θ)(F, Γᵀδ)ᵀ with F = ∫ρx + M_pℓ and Γ = μ + M_pφ(ℓ), so
@@ -154,7 +155,7 @@ Linearization linearize(const Plant& plant, const Eigen::VectorXd& q_d, double t
                      "); take q_d = static_equilibrium(plant, θ_d), the static deflection (6.86)");
   }
   L.H.resize(nq, nq);
-  plant.inertia_matrix(q_d, L.H);
+  plant.inertia_matrix(*plant.make_workspace(), q_d, L.H);
   L.K = K + potential_jacobian(plant, q_d);
   L.D = damping(plant);
   const ArmSpec& arm = plant.arm();
@@ -187,7 +188,7 @@ Eigen::VectorXd natural_frequencies_squared(const Plant& plant, const Eigen::Vec
   check_size(plant, q, "natural_frequencies_squared");
   const int n = plant.joints(), nq = plant.dofs(), ne = nq - n;
   Eigen::MatrixXd H(nq, nq);
-  plant.inertia_matrix(q, H);
+  plant.inertia_matrix(*plant.make_workspace(), q, H);
   Eigen::MatrixXd K = plant.stiffness_matrix();
   K += potential_jacobian(plant, q);
   K = 0.5 * (K + K.transpose());

@@ -163,7 +163,7 @@ void MultilinkPlant::build(std::vector<std::unique_ptr<ModalBasis>> bases) {
 
   // ---- constant part of H: I_o a aᵀ, ν cross terms, ϱ blocks, hub and payload rotations ----------------
   H0_ = Eigen::MatrixXd::Zero(nq_, nq_);
-  Eigen::MatrixXd& V = ws_.V;
+  Eigen::MatrixXd& V = V0_;
   V = Eigen::MatrixXd::Zero(nq_, cs_ * n_);
   Eigen::VectorXd nu_bar(nq_), hub(nq_);
   for (int i = 0; i < n_; ++i) {
@@ -194,8 +194,21 @@ void MultilinkPlant::build(std::vector<std::unique_ptr<ModalBasis>> bases) {
     D_ += b * Bt_.col(i) * Bt_.col(i).transpose();  // −b θ̇_hub acts through Bᵀ
   }
 
-  // ---- workspace ---------------------------------------------------------------------------------------
-  Workspace& w = ws_;
+  build_recursion();
+  adopt_own_workspace(make_workspace());
+
+  // ---- H(0), the constant blocks of the Property 6.4 approximations (b), (c) ----------------------------
+  Workspace& w = workspace_of<Workspace>(own_workspace());
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nq_);
+  pose(w, q0);
+  jacobians(w, q0);
+  assemble_inertia(w);
+  Hc_ = w.H;
+}
+
+std::unique_ptr<PlantWorkspace> MultilinkPlant::make_workspace() const {
+  auto ws = std::unique_ptr<Workspace>(new Workspace(*this));
+  Workspace& w = *ws;
   w.we.resize(n_);
   w.wpe.resize(n_);
   w.mud.resize(n_);
@@ -240,15 +253,11 @@ void MultilinkPlant::build(std::vector<std::unique_ptr<ModalBasis>> bases) {
     R.v2.setZero(ne * ne);
     R.y2.setZero(ne * ne);
   }
-
-  // ---- H(0), the constant blocks of the Property 6.4 approximations (b), (c) ----------------------------
-  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(nq_);
-  pose(q0);
-  jacobians(q0);
-  assemble_inertia();
-  Hc_ = w.H;
-  build_recursion();
+  w.V = V0_;  // its columns a_i and E_iᵀμ_i are constant; −E_iᵀG_ρδ_i is set per q
+  size_recursion(w);
+  return ws;
 }
+
 
 int MultilinkPlant::check_link(int link) const {
   if (link < 0 || link >= n_)
@@ -263,8 +272,7 @@ void MultilinkPlant::check_sizes(const VecRef& q) const {
 
 // ---- kinematics ----------------------------------------------------------------------------------------
 
-void MultilinkPlant::pose(const VecRef& q) const {
-  Workspace& w = ws_;
+void MultilinkPlant::pose(Workspace& w, const VecRef& q) const {
   w.r.col(0).setZero();
   double alpha = 0.0;
   for (int i = 0; i < n_; ++i) {
@@ -292,15 +300,15 @@ void MultilinkPlant::pose(const VecRef& q) const {
   w.alpha(n_) = alpha + w.wpe(n_ - 1);
 }
 
-void MultilinkPlant::relative_terms(int link, const VecRef& q) const {
+void MultilinkPlant::relative_terms(Workspace& w, int link, const VecRef& q) const {
   // T_rel = ½∫ρ|α̇Ss + ṡ|², s = (x + u, w): A = ∫ρ|s|² = I_o + δᵀ(ϱ − G_x)δ + ¼δᵀYδ,
   // b = ∫ρ((x + u)φ + w Gδ) = ν − ½P_dδ + P_wδ, C = ∫ρ(φφᵀ + (Gδ)(Gδ)ᵀ) = ϱ + Z, with
-  // P_d(a, b) = ∫ρφ_a(Gδ)_b, P_w = ∫ρ w G, Y = ∫ρ(δᵀGδ)G, Z = ∫ρ(Gδ)(Gδ)ᵀ (needs ϱ̃δ in ws_.rho_delta).
+  // P_d(a, b) = ∫ρφ_a(Gδ)_b, P_w = ∫ρ w G, Y = ∫ρ(δᵀGδ)G, Z = ∫ρ(Gδ)(Gδ)ᵀ (needs ϱ̃δ in w.rho_delta).
   const Link& L = links_[link];
-  Workspace::Relative& R = ws_.rel[link];
+  Workspace::Relative& R = w.rel[link];
   const int ne = L.ne;
   const auto d = q.segment(L.off, ne);
-  const auto rd = ws_.rho_delta.segment(L.off, ne);
+  const auto rd = w.rho_delta.segment(L.off, ne);
   R.d = d;
   R.Pd.setZero();
   for (int c = 0; c < ne; ++c) R.Pd.noalias() += d(c) * L.P.middleCols(ne * c, ne);
@@ -323,8 +331,7 @@ void MultilinkPlant::relative_terms(int link, const VecRef& q) const {
   R.B += R.Pw;
 }
 
-void MultilinkPlant::jacobians(const VecRef& q) const {
-  Workspace& w = ws_;
+void MultilinkPlant::jacobians(Workspace& w, const VecRef& q) const {
   w.Jt.col(0).setZero();
   w.Jt.col(1).setZero();
   for (int i = 0; i < n_; ++i) {
@@ -351,7 +358,7 @@ void MultilinkPlant::jacobians(const VecRef& q) const {
     const double sx = c * mr - s * w.mud(i), sy = s * mr + c * w.mud(i);
     double dd = d.dot(rd);
     if (stiff_) {
-      relative_terms(i, q);
+      relative_terms(w, i, q);
       dd = w.rel[i].dA;
     }
     w.U.col(cs_ * i) = -sy * w.Jt.col(2 * i) + sx * w.Jt.col(2 * i + 1) + (0.5 * dd) * a;
@@ -365,8 +372,7 @@ void MultilinkPlant::jacobians(const VecRef& q) const {
   w.Jts.noalias() = w.Jt * W_.asDiagonal();
 }
 
-void MultilinkPlant::assemble_inertia() const {
-  Workspace& w = ws_;
+void MultilinkPlant::assemble_inertia(Workspace& w) const {
   w.H = H0_;
   w.H.noalias() += w.Jts * w.Jt.transpose();  // Σ m |ṙ_i|² (links, hubs, payload)
   w.H.noalias() += w.U * w.V.transpose();      // Σ 2ṙ_iᵀσ̇_i and α̇²δᵀϱ̃δ
@@ -375,8 +381,7 @@ void MultilinkPlant::assemble_inertia() const {
     for (int i = 0; i < n_; ++i) w.H.block(links_[i].off, links_[i].off, links_[i].ne, links_[i].ne) += w.rel[i].Z;
 }
 
-void MultilinkPlant::assemble_inertia_derivative(int k, MatOut dH) const {
-  Workspace& w = ws_;
+void MultilinkPlant::assemble_inertia_derivative(Workspace& w, int k, MatOut dH) const {
   w.dJt.col(0).setZero();
   w.dJt.col(1).setZero();
   for (int i = 0; i < n_; ++i) {
@@ -439,35 +444,35 @@ void MultilinkPlant::assemble_inertia_derivative(int k, MatOut dH) const {
   }
 }
 
-void MultilinkPlant::kinetic_pose(const VecRef& q) const {
+void MultilinkPlant::kinetic_pose(Workspace& w, const VecRef& q) const {
   if (approx_ == InertiaApproximation::Exact) {
-    pose(q);
-    jacobians(q);
+    pose(w, q);
+    jacobians(w, q);
     return;
   }
-  ws_.qz.head(n_) = q.head(n_);  // T evaluated at δ = 0 (Property 6.4)
-  ws_.qz.tail(nq_ - n_).setZero();
-  pose(ws_.qz);
-  jacobians(ws_.qz);
+  w.qz.head(n_) = q.head(n_);  // T evaluated at δ = 0 (Property 6.4)
+  w.qz.tail(nq_ - n_).setZero();
+  pose(w, w.qz);
+  jacobians(w, w.qz);
 }
 
-void MultilinkPlant::assemble_kinetic_inertia() const {
-  assemble_inertia();
+void MultilinkPlant::assemble_kinetic_inertia(Workspace& w) const {
+  assemble_inertia(w);
   const int ne = nq_ - n_;
   if (approx_ == InertiaApproximation::ConstantDeltaDelta || approx_ == InertiaApproximation::ConstantCoupling)
-    ws_.H.bottomRightCorner(ne, ne) = Hc_.bottomRightCorner(ne, ne);
+    w.H.bottomRightCorner(ne, ne) = Hc_.bottomRightCorner(ne, ne);
   if (approx_ == InertiaApproximation::ConstantCoupling) {
-    ws_.H.topRightCorner(n_, ne) = Hc_.topRightCorner(n_, ne);
-    ws_.H.bottomLeftCorner(ne, n_) = Hc_.bottomLeftCorner(ne, n_);
+    w.H.topRightCorner(n_, ne) = Hc_.topRightCorner(n_, ne);
+    w.H.bottomLeftCorner(ne, n_) = Hc_.bottomLeftCorner(ne, n_);
   }
 }
 
-void MultilinkPlant::kinetic_inertia_derivative(int k, MatOut dH) const {
+void MultilinkPlant::kinetic_inertia_derivative(Workspace& w, int k, MatOut dH) const {
   if (approx_ != InertiaApproximation::Exact && k >= n_) {  // H̃ does not depend on δ
     dH.setZero();
     return;
   }
-  assemble_inertia_derivative(k, dH);
+  assemble_inertia_derivative(w, k, dH);
   const int ne = nq_ - n_;
   if (approx_ == InertiaApproximation::ConstantDeltaDelta || approx_ == InertiaApproximation::ConstantCoupling)
     dH.bottomRightCorner(ne, ne).setZero();
@@ -477,27 +482,26 @@ void MultilinkPlant::kinetic_inertia_derivative(int k, MatOut dH) const {
   }
 }
 
-void MultilinkPlant::add_approximate_coriolis(const VecRef& qd, VecOut out) const {
+void MultilinkPlant::add_approximate_coriolis(Workspace& w, const VecRef& qd, VecOut out) const {
   // c̃_i = Σ_k (∂H̃_ij/∂q_k − ½∂H̃_jk/∂q_i) q̇_j q̇_k (6.78), only the θ_k derivatives being non-zero
-  Workspace& w = ws_;
   for (int k = 0; k < n_; ++k) {
-    kinetic_inertia_derivative(k, w.dH);
+    kinetic_inertia_derivative(w, k, w.dH);
     w.tmp.noalias() = w.dH * qd;
     out += qd(k) * w.tmp;
     out(k) -= 0.5 * qd.dot(w.tmp);
   }
 }
 
-double MultilinkPlant::foreshortening(int link, double x, const VecRef& q) const {
+double MultilinkPlant::foreshortening(Workspace& w, int link, double x, const VecRef& q) const {
   const Link& L = links_[link];
-  Eigen::VectorXd& g = ws_.gx[link];
+  Eigen::VectorXd& g = w.gx[link];
   g.setZero();
   if (!stiff_) return 0.0;
   const auto d = q.segment(L.off, L.ne);
   if (x >= L.length * (1.0 - 1e-14)) {
     g.noalias() = L.G_tip * d;
   } else if (x > 0.0) {  // G(x)δ = ∫₀ˣ φ'(φ'ᵀδ) dξ on the precomputed panels, the last one cut at x
-    Eigen::MatrixXd& phi = ws_.phi[link];
+    Eigen::MatrixXd& phi = w.phi[link];
     for (std::size_t p = 0; p + 1 < L.panel_ends.size(); ++p) {
       const double a = L.panel_ends[p], b = std::min(L.panel_ends[p + 1], x);
       if (b <= a) break;
@@ -511,8 +515,7 @@ double MultilinkPlant::foreshortening(int link, double x, const VecRef& q) const
   return -0.5 * d.dot(g);
 }
 
-void MultilinkPlant::bias_forces(const VecRef& qd, bool velocity, const Eigen::Vector2d& a0, VecOut out) const {
-  Workspace& w = ws_;
+void MultilinkPlant::bias_forces(Workspace& w, const VecRef& qd, bool velocity, const Eigen::Vector2d& a0, VecOut out) const {
   out.setZero();
   Eigen::Vector2d acc = a0;  // r̈_i at q̈ = 0
   double ad = 0.0, wped_prev = 0.0;
@@ -580,94 +583,102 @@ void MultilinkPlant::bias_forces(const VecRef& qd, bool velocity, const Eigen::V
 
 // ---- public kinematics ---------------------------------------------------------------------------------
 
-void MultilinkPlant::frame_angles(const VecRef& q, VecOut alpha) const {
+void MultilinkPlant::frame_angles(PlantWorkspace& ws, const VecRef& q, VecOut alpha) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  pose(q);
-  alpha = ws_.alpha.head(n_);
+  pose(w, q);
+  alpha = w.alpha.head(n_);
 }
 
-void MultilinkPlant::joint_positions(const VecRef& q, MatOut r) const {
+void MultilinkPlant::joint_positions(PlantWorkspace& ws, const VecRef& q, MatOut r) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  pose(q);
-  r = ws_.r;
+  pose(w, q);
+  r = w.r;
 }
 
-Eigen::Vector2d MultilinkPlant::tip_position(const VecRef& q) const {
+Eigen::Vector2d MultilinkPlant::tip_position(PlantWorkspace& ws, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  pose(q);
-  return ws_.r.col(n_);
+  pose(w, q);
+  return w.r.col(n_);
 }
 
-double MultilinkPlant::tip_orientation(const VecRef& q) const {
+double MultilinkPlant::tip_orientation(PlantWorkspace& ws, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  pose(q);
-  return ws_.alpha(n_);
+  pose(w, q);
+  return w.alpha(n_);
 }
 
-Eigen::Vector2d MultilinkPlant::point_position(int link, double x, const VecRef& q) const {
+Eigen::Vector2d MultilinkPlant::point_position(PlantWorkspace& ws, int link, double x, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   const Link& L = links_[check_link(link)];
   check_sizes(q);
-  pose(q);
-  const double xu = x + foreshortening(link, x, q);
-  Eigen::MatrixXd& phi = ws_.phi[link];
+  pose(w, q);
+  const double xu = x + foreshortening(w, link, x, q);
+  Eigen::MatrixXd& phi = w.phi[link];
   L.basis->evaluate(x, phi);
   const double wx = phi.col(0).dot(q.segment(L.off, L.ne));
-  const double c = ws_.ca(link), s = ws_.sa(link);
-  return ws_.r.col(link) + Eigen::Vector2d(c * xu - s * wx, s * xu + c * wx);
+  const double c = w.ca(link), s = w.sa(link);
+  return w.r.col(link) + Eigen::Vector2d(c * xu - s * wx, s * xu + c * wx);
 }
 
-double MultilinkPlant::axial_displacement(int link, double x, const VecRef& q) const {
+double MultilinkPlant::axial_displacement(PlantWorkspace& ws, int link, double x, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_link(link);
   check_sizes(q);
-  return foreshortening(link, x, q);
+  return foreshortening(w, link, x, q);
 }
 
-Eigen::Vector2d MultilinkPlant::point_velocity(int link, double x, const VecRef& q, const VecRef& qd) const {
+Eigen::Vector2d MultilinkPlant::point_velocity(PlantWorkspace& ws, int link, double x, const VecRef& q, const VecRef& qd) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_link(link);
   check_sizes(q);
   check_sizes(qd);
-  pose(q);
+  pose(w, q);
   Eigen::Vector2d rd = Eigen::Vector2d::Zero();
   double ad = 0.0;
   for (int i = 0; i <= link; ++i) {
     const Link& L = links_[i];
     ad += qd(i) + (i > 0 ? links_[i - 1].mi.phi_tip_slope.dot(qd.segment(links_[i - 1].off, links_[i - 1].ne)) : 0.0);
-    const double c = ws_.ca(i), s = ws_.sa(i);
+    const double c = w.ca(i), s = w.sa(i);
     if (i == link) {
-      const double xu = x + foreshortening(i, x, q);
-      const double uxd = -ws_.gx[i].dot(qd.segment(L.off, L.ne));  // u̇(x) = −(G(x)δ)ᵀδ̇
-      Eigen::MatrixXd& phi = ws_.phi[i];
+      const double xu = x + foreshortening(w, i, x, q);
+      const double uxd = -w.gx[i].dot(qd.segment(L.off, L.ne));  // u̇(x) = −(G(x)δ)ᵀδ̇
+      Eigen::MatrixXd& phi = w.phi[i];
       L.basis->evaluate(x, phi);
       const double wx = phi.col(0).dot(q.segment(L.off, L.ne)), wxd = phi.col(0).dot(qd.segment(L.off, L.ne));
       // ṗ = ṙ_i + α̇ S R(x + u, w)ᵀ + R(u̇, ẇ)ᵀ (6.59)
       return rd + Eigen::Vector2d(-ad * (s * xu + c * wx) + c * uxd - s * wxd, ad * (c * xu - s * wx) + s * uxd + c * wxd);
     }
-    const Eigen::Vector2d dr = ws_.r.col(i + 1) - ws_.r.col(i);
+    const Eigen::Vector2d dr = w.r.col(i + 1) - w.r.col(i);
     const double wed = L.mi.phi_tip.dot(qd.segment(L.off, L.ne));
-    const double ued = stiff_ ? -ws_.gl.segment(L.off, L.ne).dot(qd.segment(L.off, L.ne)) : 0.0;
+    const double ued = stiff_ ? -w.gl.segment(L.off, L.ne).dot(qd.segment(L.off, L.ne)) : 0.0;
     rd += Eigen::Vector2d(-ad * dr.y() - s * wed + c * ued, ad * dr.x() + c * wed + s * ued);
   }
   return rd;  // not reached
 }
 
-void MultilinkPlant::point_jacobian(int link, double x, const VecRef& q, MatOut J) const {
+void MultilinkPlant::point_jacobian(PlantWorkspace& ws, int link, double x, const VecRef& q, MatOut J) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   const Link& L = links_[check_link(link)];
   check_sizes(q);
-  pose(q);
-  jacobians(q);
-  const double xu = x + foreshortening(link, x, q);
-  Eigen::MatrixXd& phi = ws_.phi[link];
+  pose(w, q);
+  jacobians(w, q);
+  const double xu = x + foreshortening(w, link, x, q);
+  Eigen::MatrixXd& phi = w.phi[link];
   L.basis->evaluate(x, phi);
   const double wx = phi.col(0).dot(q.segment(L.off, L.ne));
-  const double c = ws_.ca(link), s = ws_.sa(link);
+  const double c = w.ca(link), s = w.sa(link);
   const double px = c * xu - s * wx, py = s * xu + c * wx;  // p − r_i
-  J.row(0) = ws_.Jt.col(2 * link).transpose() - py * A_.col(link).transpose();
-  J.row(1) = ws_.Jt.col(2 * link + 1).transpose() + px * A_.col(link).transpose();
+  J.row(0) = w.Jt.col(2 * link).transpose() - py * A_.col(link).transpose();
+  J.row(1) = w.Jt.col(2 * link + 1).transpose() + px * A_.col(link).transpose();
   J.row(0).segment(L.off, L.ne) -= s * phi.col(0).transpose();
   J.row(1).segment(L.off, L.ne) += c * phi.col(0).transpose();
   if (stiff_) {  // ∂u(x)/∂δ = −(G(x)δ)ᵀ along R e_x
-    J.row(0).segment(L.off, L.ne) -= c * ws_.gx[link].transpose();
-    J.row(1).segment(L.off, L.ne) -= s * ws_.gx[link].transpose();
+    J.row(0).segment(L.off, L.ne) -= c * w.gx[link].transpose();
+    J.row(1).segment(L.off, L.ne) -= s * w.gx[link].transpose();
   }
 }
 
@@ -677,20 +688,21 @@ double MultilinkPlant::joint_rate(int joint, const VecRef&, const VecRef& qd) co
   return Bt_.col(check_link(joint)).dot(qd);
 }
 
-double MultilinkPlant::curvature(int link, double x, const VecRef& q) const {
+double MultilinkPlant::curvature(PlantWorkspace& ws, int link, double x, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   const Link& L = links_[check_link(link)];
-  Eigen::MatrixXd& phi = ws_.phi[link];
+  Eigen::MatrixXd& phi = w.phi[link];
   L.basis->evaluate(x, phi);
   return phi.col(2).dot(q.segment(L.off, L.ne));
 }
 
-void MultilinkPlant::link_tip_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd,
+void MultilinkPlant::link_tip_acceleration(Workspace& w, int link, const VecRef& q, const VecRef& qd, const VecRef& qdd,
                                            Eigen::Vector2d& base, double& lx, double& ly) const {
   check_link(link);
   check_sizes(q);
   check_sizes(qd);
   check_sizes(qdd);
-  pose(q);
+  pose(w, q);
   Eigen::Vector2d acc = Eigen::Vector2d::Zero();  // r̈_i
   double ad = 0.0, add = 0.0;
   for (int i = 0; i <= link; ++i) {
@@ -702,124 +714,132 @@ void MultilinkPlant::link_tip_acceleration(int link, const VecRef& q, const VecR
     }
     ad += qd(i);
     add += qdd(i);
-    const double w = ws_.we(i), wd = L.mi.phi_tip.dot(qd.segment(L.off, L.ne));
-    const double wdd = L.mi.phi_tip.dot(qdd.segment(L.off, L.ne)), l = L.length + ws_.ue(i);
+    const double we = w.we(i), wd = L.mi.phi_tip.dot(qd.segment(L.off, L.ne));
+    const double wdd = L.mi.phi_tip.dot(qdd.segment(L.off, L.ne)), l = L.length + w.ue(i);
     double ud = 0.0, udd = 0.0;  // u̇(ℓ) = −(G(ℓ)δ)ᵀδ̇, ü(ℓ) = −δ̇ᵀG(ℓ)δ̇ − (G(ℓ)δ)ᵀδ̈
     if (stiff_) {
       const auto dd = qd.segment(L.off, L.ne);
-      auto t = ws_.t1.segment(L.off, L.ne);
+      auto t = w.t1.segment(L.off, L.ne);
       t.noalias() = L.G_tip * dd;
-      ud = -ws_.gl.segment(L.off, L.ne).dot(dd);
-      udd = -dd.dot(t) - ws_.gl.segment(L.off, L.ne).dot(qdd.segment(L.off, L.ne));
+      ud = -w.gl.segment(L.off, L.ne).dot(dd);
+      udd = -dd.dot(t) - w.gl.segment(L.off, L.ne).dot(qdd.segment(L.off, L.ne));
     }
     // tip acceleration relative to r_i, in link i's frame: α̈ S(ℓ + u, w) − α̇²(ℓ + u, w) + 2α̇ S(u̇, ẇ) + (ü, ẅ)
-    lx = -add * w - ad * ad * l - 2.0 * ad * wd + udd, ly = add * l - ad * ad * w + 2.0 * ad * ud + wdd;
+    lx = -add * we - ad * ad * l - 2.0 * ad * wd + udd, ly = add * l - ad * ad * we + 2.0 * ad * ud + wdd;
     if (i == link) {
       base = acc;
       return;
     }
-    const double c = ws_.ca(i), s = ws_.sa(i);
+    const double c = w.ca(i), s = w.sa(i);
     acc += Eigen::Vector2d(c * lx - s * ly, s * lx + c * ly);
   }
 }
 
-double MultilinkPlant::tip_normal_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+double MultilinkPlant::tip_normal_acceleration(PlantWorkspace& ws, int link, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   Eigen::Vector2d acc;
   double lx = 0.0, ly = 0.0;
-  link_tip_acceleration(link, q, qd, qdd, acc, lx, ly);
-  const double c = ws_.ca(link), s = ws_.sa(link);
+  link_tip_acceleration(w, link, q, qd, qdd, acc, lx, ly);
+  const double c = w.ca(link), s = w.sa(link);
   const double ax = c * acc.x() + s * acc.y() + lx, ay = -s * acc.x() + c * acc.y() + ly;
-  const double slope = ws_.wpe(link);
+  const double slope = w.wpe(link);
   const double tx = stiff_ ? 1.0 - 0.5 * slope * slope : 1.0;  // tangent (1 + u', w'), u' = −½w'²
   return (-slope * ax + tx * ay) / std::sqrt(tx * tx + slope * slope);
 }
 
-Eigen::Vector2d MultilinkPlant::tip_acceleration(const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+Eigen::Vector2d MultilinkPlant::tip_acceleration(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   Eigen::Vector2d acc;
   double lx = 0.0, ly = 0.0;
-  link_tip_acceleration(n_ - 1, q, qd, qdd, acc, lx, ly);
-  const double c = ws_.ca(n_ - 1), s = ws_.sa(n_ - 1);
+  link_tip_acceleration(w, n_ - 1, q, qd, qdd, acc, lx, ly);
+  const double c = w.ca(n_ - 1), s = w.sa(n_ - 1);
   return acc + Eigen::Vector2d(c * lx - s * ly, s * lx + c * ly);
 }
 
 // ---- dynamics ------------------------------------------------------------------------------------------
 
-void MultilinkPlant::inertia_matrix(const VecRef& q, MatOut H) const {
+void MultilinkPlant::inertia_matrix(PlantWorkspace& ws, const VecRef& q, MatOut H) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  kinetic_pose(q);
-  assemble_kinetic_inertia();
-  H = ws_.H;
+  kinetic_pose(w, q);
+  assemble_kinetic_inertia(w);
+  H = w.H;
 }
 
-void MultilinkPlant::inertia_derivative(const VecRef& q, int k, MatOut dH) const {
+void MultilinkPlant::inertia_derivative(PlantWorkspace& ws, const VecRef& q, int k, MatOut dH) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   if (k < 0 || k >= nq_) throw InputError("inertia_derivative: coordinate " + std::to_string(k) + " out of range");
-  kinetic_pose(q);
-  kinetic_inertia_derivative(k, dH);
+  kinetic_pose(w, q);
+  kinetic_inertia_derivative(w, k, dH);
 }
 
-void MultilinkPlant::coriolis_vector(const VecRef& q, const VecRef& qd, VecOut c) const {
+void MultilinkPlant::coriolis_vector(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, VecOut c) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   check_sizes(qd);
-  kinetic_pose(q);
+  kinetic_pose(w, q);
   if (approx_ == InertiaApproximation::Exact) {
-    bias_forces(qd, true, Eigen::Vector2d::Zero(), c);
+    bias_forces(w, qd, true, Eigen::Vector2d::Zero(), c);
   } else {
     c.setZero();
-    add_approximate_coriolis(qd, c);
+    add_approximate_coriolis(w, qd, c);
   }
 }
 
-void MultilinkPlant::coriolis_matrix(const VecRef& q, const VecRef& qd, MatOut C) const {
+void MultilinkPlant::coriolis_matrix(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, MatOut C) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   check_sizes(qd);
-  kinetic_pose(q);
+  kinetic_pose(w, q);
   // C = ½(Ḣ + Z − Zᵀ) with Ḣ = Σ_k q̇_k ∂H/∂q_k and column j of Z = (∂H/∂q_j) q̇.
   C.setZero();
   for (int k = 0; k < nq_; ++k) {
     if (approx_ != InertiaApproximation::Exact && k >= n_) {  // ∂H̃/∂δ = 0
-      ws_.Z.col(k).setZero();
+      w.Z.col(k).setZero();
       continue;
     }
-    kinetic_inertia_derivative(k, ws_.dH);
-    C += qd(k) * ws_.dH;
-    ws_.Z.col(k).noalias() = ws_.dH * qd;
+    kinetic_inertia_derivative(w, k, w.dH);
+    C += qd(k) * w.dH;
+    w.Z.col(k).noalias() = w.dH * qd;
   }
-  C += ws_.Z;
-  C -= ws_.Z.transpose();
+  C += w.Z;
+  C -= w.Z.transpose();
   C *= 0.5;
 }
 
-void MultilinkPlant::gravity_vector(const VecRef& q, VecOut g) const {
+void MultilinkPlant::gravity_vector(PlantWorkspace& ws, const VecRef& q, VecOut g) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  pose(q);
-  jacobians(q);
-  bias_forces(q, false, -arm_.gravity, g);  // gravity acts like the base accelerating by −g_0
+  pose(w, q);
+  jacobians(w, q);
+  bias_forces(w, q, false, -arm_.gravity, g);  // gravity acts like the base accelerating by −g_0
 }
 
-void MultilinkPlant::gravity_jacobian(const VecRef& q, MatOut dg) const {
+void MultilinkPlant::gravity_jacobian(PlantWorkspace& ws, const VecRef& q, MatOut dg) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   if (dg.rows() != nq_ || dg.cols() != nq_)
     throw InputError("gravity_jacobian: the output must be " + std::to_string(nq_) + " × " + std::to_string(nq_));
-  pose(q);
+  pose(w, q);
   dg.setZero();
-  // U_g = Σ_i f_i, f_i = −g_0ᵀR(α_i)h_i(δ_i) (the r_j of gravitational_energy() summed link by link), so
+  // U_g = Σ_i f_i, f_i = −g_0ᵀR(α_i)h_i(δ_i) (the r_j of gravitational_energy(w) summed link by link), so
   //   ∂²f_i/∂α² = g_0ᵀR h_i,  ∂²f_i/∂α∂δ = −g_0ᵀSR ∂h_i/∂δ,  ∂²f_i/∂δ² = −g_0ᵀR ∂²h_i/∂δ²,
   // with ∂h_y/∂δ = m⁺φ(ℓ) + μ and, with stiffening only, ∂h_x/∂δ = −(m⁺G(ℓ) + G_ρ)δ, ∂²h_x/∂δ² = −(m⁺G(ℓ) + G_ρ).
   const Eigen::Vector2d& g0 = arm_.gravity;
   double beyond = arm_.payload.mass;  // m⁺: the mass moving with r_{i+1} and the links after it
   for (int i = n_ - 1; i >= 0; --i) {
     const Link& L = links_[i];
-    const double c = ws_.ca(i), s = ws_.sa(i);
+    const double c = w.ca(i), s = w.sa(i);
     const double gx = g0.x() * c + g0.y() * s, gy = -g0.x() * s + g0.y() * c;  // g_0ᵀR e_x, g_0ᵀR e_y
-    const double hx = beyond * (L.length + ws_.ue(i)) + L.moment + ws_.urho(i);
-    const double hy = beyond * ws_.we(i) + ws_.mud(i);
+    const double hx = beyond * (L.length + w.ue(i)) + L.moment + w.urho(i);
+    const double hy = beyond * w.we(i) + w.mud(i);
     const auto a = A_.col(i);
     dg.noalias() += (gx * hx + gy * hy) * a * a.transpose();
-    auto v = ws_.t1.segment(L.off, L.ne);  // ∂²f_i/∂α∂δ_i = g_xᵀ∂h_y/∂δ − g_yᵀ∂h_x/∂δ
+    auto v = w.t1.segment(L.off, L.ne);  // ∂²f_i/∂α∂δ_i = g_xᵀ∂h_y/∂δ − g_yᵀ∂h_x/∂δ
     v = gx * (beyond * L.mi.phi_tip + L.mi.mu);
     if (stiff_) {
-      v += gy * (beyond * ws_.gl.segment(L.off, L.ne) + ws_.grho.segment(L.off, L.ne));
+      v += gy * (beyond * w.gl.segment(L.off, L.ne) + w.grho.segment(L.off, L.ne));
       dg.block(L.off, L.off, L.ne, L.ne) += gx * (beyond * L.G_tip + L.G_rho);
     }
     dg.middleCols(L.off, L.ne).noalias() += a * v.transpose();
@@ -839,11 +859,12 @@ void MultilinkPlant::coulomb_torques(const VecRef& qd, VecOut tau) const {
   for (int j = 0; j < n_; ++j) tau(j) = coulomb(j, Bt_.col(j).dot(qd));
 }
 
-void MultilinkPlant::forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+void MultilinkPlant::forward_dynamics(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   if (approx_ == InertiaApproximation::Exact)
-    recursive_forward_dynamics(q, qd, u, qdd);
+    recursive_forward_dynamics(w, q, qd, u, qdd);
   else
-    forward_dynamics_dense(q, qd, u, qdd);
+    forward_dynamics_dense(w, q, qd, u, qdd);
 }
 
 void MultilinkPlant::check_forward_sizes(const VecRef& q, const VecRef& qd, const VecRef& u, const VecOut& qdd) const {
@@ -866,19 +887,19 @@ void MultilinkPlant::throw_singular(const VecRef& q) const {
                    " (links, hubs or payload without mass or inertia?)");
 }
 
-void MultilinkPlant::forward_dynamics_dense(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+void MultilinkPlant::forward_dynamics_dense(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_forward_sizes(q, qd, u, qdd);
-  Workspace& w = ws_;
-  pose(q);
-  jacobians(q);
+  pose(w, q);
+  jacobians(w, q);
   if (approx_ == InertiaApproximation::Exact) {
-    assemble_inertia();
-    bias_forces(qd, true, -arm_.gravity, w.rhs);  // c + g in one pass
+    assemble_inertia(w);
+    bias_forces(w, qd, true, -arm_.gravity, w.rhs);  // c + g in one pass
   } else {
-    bias_forces(qd, false, -arm_.gravity, w.rhs);  // g at q, then H̃ and c̃ at (θ, 0)
-    kinetic_pose(q);
-    assemble_kinetic_inertia();
-    add_approximate_coriolis(qd, w.rhs);
+    bias_forces(w, qd, false, -arm_.gravity, w.rhs);  // g at q, then H̃ and c̃ at (θ, 0)
+    kinetic_pose(w, q);
+    assemble_kinetic_inertia(w);
+    add_approximate_coriolis(w, qd, w.rhs);
   }
   for (int j = 0; j < n_; ++j) w.uj(j) = u(j) + coulomb(j, Bt_.col(j).dot(qd));
   w.rhs = -w.rhs;
@@ -886,7 +907,7 @@ void MultilinkPlant::forward_dynamics_dense(const VecRef& q, const VecRef& qd, c
   w.rhs.noalias() -= D_ * qd;
   w.rhs.noalias() -= K_ * q;
   if (stiff_)
-    for (int i = 0; i < n_; ++i) subtract_curvature_force(i, q.segment(links_[i].off, links_[i].ne), w.rhs.segment(links_[i].off, links_[i].ne));
+    for (int i = 0; i < n_; ++i) subtract_curvature_force(w, i, q.segment(links_[i].off, links_[i].ne), w.rhs.segment(links_[i].off, links_[i].ne));
   w.llt.compute(w.H);
   bool ok = w.llt.info() == Eigen::Success;
   if (ok) {  // LLT only fails on a non-positive pivot; a rounding-level one means singular too
@@ -898,25 +919,25 @@ void MultilinkPlant::forward_dynamics_dense(const VecRef& q, const VecRef& qd, c
   w.llt.solveInPlace(qdd);
 }
 
-void MultilinkPlant::inverse_dynamics(const VecRef& q, const VecRef& qd, const VecRef& qdd, VecOut u,
+void MultilinkPlant::inverse_dynamics(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& qdd, VecOut u,
                                       VecOut flexible_residual) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   check_sizes(qd);
   check_sizes(qdd);
   if (u.size() != n_ || flexible_residual.size() != nq_ - n_)
     throw InputError("inverse_dynamics: u needs " + std::to_string(n_) + " entries and the residual " +
                      std::to_string(nq_ - n_));
-  Workspace& w = ws_;
-  pose(q);
-  jacobians(q);
+  pose(w, q);
+  jacobians(w, q);
   if (approx_ == InertiaApproximation::Exact) {
-    assemble_inertia();
-    bias_forces(qd, true, -arm_.gravity, w.rhs);
+    assemble_inertia(w);
+    bias_forces(w, qd, true, -arm_.gravity, w.rhs);
   } else {
-    bias_forces(qd, false, -arm_.gravity, w.rhs);
-    kinetic_pose(q);
-    assemble_kinetic_inertia();
-    add_approximate_coriolis(qd, w.rhs);
+    bias_forces(w, qd, false, -arm_.gravity, w.rhs);
+    kinetic_pose(w, q);
+    assemble_kinetic_inertia(w);
+    add_approximate_coriolis(w, qd, w.rhs);
   }
   w.rhs.noalias() += w.H * qdd;
   w.rhs.noalias() += D_ * qd;
@@ -924,7 +945,7 @@ void MultilinkPlant::inverse_dynamics(const VecRef& q, const VecRef& qd, const V
   if (stiff_)
     for (int i = 0; i < n_; ++i) {
       w.t1.setZero();
-      subtract_curvature_force(i, q.segment(links_[i].off, links_[i].ne), w.t1.segment(links_[i].off, links_[i].ne));
+      subtract_curvature_force(w, i, q.segment(links_[i].off, links_[i].ne), w.t1.segment(links_[i].off, links_[i].ne));
       w.rhs -= w.t1;
     }
   coulomb_torques(qd, w.uj);
@@ -935,17 +956,17 @@ void MultilinkPlant::inverse_dynamics(const VecRef& q, const VecRef& qd, const V
   u = w.uj;
 }
 
-double MultilinkPlant::kinetic_energy(const VecRef& q, const VecRef& qd) const {
+double MultilinkPlant::kinetic_energy(PlantWorkspace& ws, const VecRef& q, const VecRef& qd) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   check_sizes(qd);
-  Workspace& w = ws_;
   if (approx_ != InertiaApproximation::Exact) {  // T̃ = ½q̇ᵀH̃q̇
-    kinetic_pose(q);
-    assemble_kinetic_inertia();
+    kinetic_pose(w, q);
+    assemble_kinetic_inertia(w);
     w.tmp.noalias() = w.H * qd;
     return 0.5 * qd.dot(w.tmp);
   }
-  pose(q);
+  pose(w, q);
   Eigen::Vector2d rd = Eigen::Vector2d::Zero();  // ṙ_i
   double ad = 0.0, twice_t = 0.0;
   for (int i = 0; i < n_; ++i) {
@@ -964,7 +985,7 @@ double MultilinkPlant::kinetic_energy(const VecRef& q, const VecRef& qd) const {
     const double urd = stiff_ ? -w.grho.segment(L.off, L.ne).dot(dd) : 0.0;  // (∫ρu)˙
     double dA = d.dot(rho_q), bd = L.mi.nu.dot(dd), cdd = dd.dot(rho_d);
     if (stiff_) {  // A = I_o + ΔA, b = ν + Δb, C = ϱ + Z
-      relative_terms(i, q);
+      relative_terms(w, i, q);
       const Workspace::Relative& R = w.rel[i];
       auto t = w.t1.segment(L.off, L.ne);
       t.noalias() = R.Z * dd;
@@ -988,11 +1009,11 @@ double MultilinkPlant::kinetic_energy(const VecRef& q, const VecRef& qd) const {
   return 0.5 * twice_t;
 }
 
-double MultilinkPlant::subtract_curvature_force(int link, const Eigen::Ref<const Eigen::VectorXd>& d,
+double MultilinkPlant::subtract_curvature_force(Workspace& w, int link, const Eigen::Ref<const Eigen::VectorXd>& d,
                                                 Eigen::Ref<Eigen::VectorXd> f) const {
   const Link& L = links_[link];
   const Eigen::Index nodes = L.wEI.size();
-  auto a = ws_.ka.head(nodes), b = ws_.kb.head(nodes);
+  auto a = w.ka.head(nodes), b = w.kb.head(nodes);
   a.noalias() = L.S2.transpose() * d;  // w''
   b.noalias() = L.S1.transpose() * d;  // w'
   double u4 = 0.0;
@@ -1007,11 +1028,12 @@ double MultilinkPlant::subtract_curvature_force(int link, const Eigen::Ref<const
   return u4;
 }
 
-void MultilinkPlant::nonlinear_elastic_force(const VecRef& q, VecOut f) const {
+void MultilinkPlant::nonlinear_elastic_force(PlantWorkspace& ws, const VecRef& q, VecOut f) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   f.setZero();
   if (!stiff_) return;
-  for (int i = 0; i < n_; ++i) subtract_curvature_force(i, q.segment(links_[i].off, links_[i].ne), f.segment(links_[i].off, links_[i].ne));
+  for (int i = 0; i < n_; ++i) subtract_curvature_force(w, i, q.segment(links_[i].off, links_[i].ne), f.segment(links_[i].off, links_[i].ne));
   f = -f;
 }
 
@@ -1032,34 +1054,36 @@ void MultilinkPlant::nonlinear_elastic_jacobian(const VecRef& q, MatOut k) const
   }
 }
 
-double MultilinkPlant::elastic_energy(const VecRef& q) const {
+double MultilinkPlant::elastic_energy(PlantWorkspace& ws, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
   double u = 0.0;
   for (int i = 0; i < n_; ++i) {
     const Link& L = links_[i];
     const auto d = q.segment(L.off, L.ne);
-    auto kd = ws_.tmp.segment(L.off, L.ne);
+    auto kd = w.tmp.segment(L.off, L.ne);
     kd.noalias() = K_.block(L.off, L.off, L.ne, L.ne) * d;
     u += 0.5 * d.dot(kd);
-    if (stiff_) u += subtract_curvature_force(i, d, ws_.t1.segment(L.off, L.ne));
+    if (stiff_) u += subtract_curvature_force(w, i, d, w.t1.segment(L.off, L.ne));
   }
   return u;
 }
 
-double MultilinkPlant::gravitational_energy(const VecRef& q) const {
+double MultilinkPlant::gravitational_energy(PlantWorkspace& ws, const VecRef& q) const {
+  Workspace& w = workspace_of<Workspace>(ws);
   check_sizes(q);
-  pose(q);
+  pose(w, q);
   // U_g = −g_0ᵀ(Σ m_hi r_i + Σ ∫ρ p_i + m_p r_{n+1}) with ∫ρ p_i = m_i r_i + R(α_i)(m r, μᵀδ)ᵀ
-  Eigen::Vector2d first = arm_.payload.mass * ws_.r.col(n_);
+  Eigen::Vector2d first = arm_.payload.mass * w.r.col(n_);
   for (int i = 0; i < n_; ++i) {
     const Link& L = links_[i];
-    const double c = ws_.ca(i), s = ws_.sa(i);
-    const double mr = L.moment + ws_.urho(i);  // ∫ρ(x + u)
-    first += L.body_mass * ws_.r.col(i) + Eigen::Vector2d(c * mr - s * ws_.mud(i), s * mr + c * ws_.mud(i));
+    const double c = w.ca(i), s = w.sa(i);
+    const double mr = L.moment + w.urho(i);  // ∫ρ(x + u)
+    first += L.body_mass * w.r.col(i) + Eigen::Vector2d(c * mr - s * w.mud(i), s * mr + c * w.mud(i));
   }
   return -arm_.gravity.dot(first);
 }
 
-double MultilinkPlant::potential_energy(const VecRef& q) const { return elastic_energy(q) + gravitational_energy(q); }
+double MultilinkPlant::potential_energy(PlantWorkspace& ws, const VecRef& q) const { return elastic_energy(ws, q) + gravitational_energy(ws, q); }
 
 }  // namespace flexlink

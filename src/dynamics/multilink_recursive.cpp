@@ -36,10 +36,13 @@ void MultilinkPlant::build_recursion() {
       for (int b = 0; b < k; ++b) L.D_nu(a, b) = D_(a ? L.off + a - 1 : i, b ? L.off + b - 1 : i);
     L.K_nu = K_.block(L.off, L.off, L.ne, L.ne);
   }
-  ws_.body.clear();
-  ws_.body.resize(n_);  // each default-constructed: a copied LLT would read its unset info (UBSan)
+}
+
+void MultilinkPlant::size_recursion(Workspace& w) const {
+  w.body.clear();
+  w.body.resize(n_);  // each default-constructed: a copied LLT would read its unset info (UBSan)
   for (int i = 0; i < n_; ++i) {
-    Workspace::Body& b = ws_.body[i];
+    Workspace::Body& b = w.body[i];
     const int ne = links_[i].ne, m = 3 + ne;
     b.IA.setZero(m, m);
     b.pA.setZero(m);
@@ -56,10 +59,9 @@ void MultilinkPlant::build_recursion() {
   }
 }
 
-void MultilinkPlant::recursive_forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+void MultilinkPlant::recursive_forward_dynamics(Workspace& w, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
   check_forward_sizes(q, qd, u, qdd);
-  Workspace& w = ws_;
-  pose(q);
+  pose(w, q);
   using Eigen::Map;
   using Eigen::Matrix;
 
@@ -99,7 +101,7 @@ void MultilinkPlant::recursive_forward_dynamics(const VecRef& q, const VecRef& q
       Mad = (nu + Ih * phi0).transpose();
       double dA = d.dot(rd);
       if (stiff_) {
-        relative_terms(i, q);
+        relative_terms(w, i, q);
         const Workspace::Relative& R = w.rel[i];
         dA = R.dA;
         Mdd += R.Z;
@@ -114,7 +116,7 @@ void MultilinkPlant::recursive_forward_dynamics(const VecRef& q, const VecRef& q
       }
 
       // b_i: ∫ρ p̈ at χ̈ = 0 is σ̈ = R(−α̇²(m r + ∫ρu) − 2α̇ μᵀδ̇ + (∫ρu)¨, −α̇² μᵀδ + 2α̇(∫ρu)˙)ᵀ; the (α, δ) rows
-      // are the relative part d/dt ∂T_rel/∂(α̇, δ̇) − ∂T_rel/∂(α, δ) (as bias_forces()).
+      // are the relative part d/dt ∂T_rel/∂(α̇, δ̇) − ∂T_rel/∂(α, δ) (as bias_forces(w)).
       Map<Matrix<double, M, 1>> pA(b.pA.data(), m);
       double mudd = mu.dot(dd), urd = 0.0, urdd = 0.0;
       if (stiff_) {
@@ -172,7 +174,7 @@ void MultilinkPlant::recursive_forward_dynamics(const VecRef& q, const VecRef& q
       tau.template segment<NE>(1, ne) = uj * phi0;
       tau.noalias() -= Map<const Matrix<double, K, K>>(L.D_nu.data(), 1 + ne, 1 + ne) * nud;
       tau.template segment<NE>(1, ne).noalias() -= Map<const MatE>(L.K_nu.data(), ne, ne) * d;
-      if (stiff_) subtract_curvature_force(i, d, tau.segment(1, ne));
+      if (stiff_) subtract_curvature_force(w, i, d, tau.segment(1, ne));
     });
   }
 

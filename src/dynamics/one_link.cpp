@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "flexlink/dynamics/multilink.hpp"
 #include "flexlink/error.hpp"
 #include "flexlink/modes/make_basis.hpp"
 
@@ -44,10 +43,16 @@ OneLinkPlant::OneLinkPlant(const ArmSpec& spec) : arm_(with_rotor_inertia(spec))
     throw InputError("one-link model: the inertia matrix is not positive definite (no mass or inertia to move?)");
   first_moment_ = mi_.m * mi_.r + Mp * l;
   gravity_modal_ = mi_.mu + Mp * mi_.phi_tip;
-  rhs_.resize(dofs());
-  phi_.resize(n, 4);
   tip_phi_.resize(n, 4);
   basis_->evaluate(basis_->length(), tip_phi_);
+  adopt_own_workspace(make_workspace());
+}
+
+std::unique_ptr<PlantWorkspace> OneLinkPlant::make_workspace() const {
+  auto w = std::unique_ptr<Workspace>(new Workspace(*this));
+  w->rhs.resize(dofs());
+  w->phi.resize(basis_->size(), 4);
+  return w;
 }
 
 double OneLinkPlant::coulomb_torque(double hub_rate) const {
@@ -56,7 +61,7 @@ double OneLinkPlant::coulomb_torque(double hub_rate) const {
   return nonlinear_friction_torque(f, hub_rate);
 }
 
-void OneLinkPlant::gravity_vector(const VecRef& q, VecOut g) const {
+void OneLinkPlant::gravity_vector(PlantWorkspace&, const VecRef& q, VecOut g) const {
   // U_g = −g_0ᵀ R(θ) (A, Bδ)ᵀ with A = ∫ρx + M_p ℓ and Bδ = Σ (μ_j + M_p φ_j(ℓ)) δ_j.
   const double gx = arm_.gravity.x(), gy = arm_.gravity.y();
   const double c = std::cos(q(0)), s = std::sin(q(0));
@@ -65,19 +70,20 @@ void OneLinkPlant::gravity_vector(const VecRef& q, VecOut g) const {
   g.tail(g.size() - 1) = -(-gx * s + gy * c) * gravity_modal_;
 }
 
-void OneLinkPlant::forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
-  gravity_vector(q, rhs_);
-  rhs_ = -rhs_;
-  rhs_ += (u(0) + coulomb_torque(joint_rate(0, q, qd))) * lin_.B;
-  rhs_.noalias() -= lin_.D * qd;
-  rhs_.noalias() -= lin_.K * q;
-  qdd = rhs_;
+void OneLinkPlant::forward_dynamics(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+  Eigen::VectorXd& rhs = workspace_of<Workspace>(ws).rhs;
+  gravity_vector(ws, q, rhs);
+  rhs = -rhs;
+  rhs += (u(0) + coulomb_torque(joint_rate(0, q, qd))) * lin_.B;
+  rhs.noalias() -= lin_.D * qd;
+  rhs.noalias() -= lin_.K * q;
+  qdd = rhs;
   llt_.solveInPlace(qdd);
 }
 
-double OneLinkPlant::kinetic_energy(const VecRef&, const VecRef& qd) const { return 0.5 * qd.dot(lin_.M * qd); }
+double OneLinkPlant::kinetic_energy(PlantWorkspace&, const VecRef&, const VecRef& qd) const { return 0.5 * qd.dot(lin_.M * qd); }
 
-double OneLinkPlant::potential_energy(const VecRef& q) const {
+double OneLinkPlant::potential_energy(PlantWorkspace&, const VecRef& q) const {
   const double gx = arm_.gravity.x(), gy = arm_.gravity.y();
   const double c = std::cos(q(0)), s = std::sin(q(0));
   const double bd = gravity_modal_.dot(q.tail(q.size() - 1));
@@ -85,23 +91,23 @@ double OneLinkPlant::potential_energy(const VecRef& q) const {
   return 0.5 * q.dot(lin_.K * q) + ug;
 }
 
-const Eigen::MatrixXd& OneLinkPlant::shapes_at(double x) const {
+const Eigen::MatrixXd& OneLinkPlant::shapes_at(Workspace& w, double x) const {
   if (x == basis_->length()) return tip_phi_;
-  if (!(x == phi_x_)) basis_->evaluate(x, phi_), phi_x_ = x;
-  return phi_;
+  if (!(x == w.phi_x)) basis_->evaluate(x, w.phi), w.phi_x = x;
+  return w.phi;
 }
 
-Eigen::Vector2d OneLinkPlant::point_position(int, double x, const VecRef& q) const {
-  const double w = shapes_at(x).col(0).dot(q.tail(q.size() - 1));
+Eigen::Vector2d OneLinkPlant::point_position(PlantWorkspace& ws, int, double x, const VecRef& q) const {
+  const double w = shapes_at(workspace_of<Workspace>(ws), x).col(0).dot(q.tail(q.size() - 1));
   const double c = std::cos(q(0)), s = std::sin(q(0));
   return {x * c - w * s, x * s + w * c};  // (6.1)
 }
 
-double OneLinkPlant::curvature(int, double x, const VecRef& q) const {
-  return shapes_at(x).col(2).dot(q.tail(q.size() - 1));
+double OneLinkPlant::curvature(PlantWorkspace& ws, int, double x, const VecRef& q) const {
+  return shapes_at(workspace_of<Workspace>(ws), x).col(2).dot(q.tail(q.size() - 1));
 }
 
-double OneLinkPlant::tip_normal_acceleration(int, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+double OneLinkPlant::tip_normal_acceleration(PlantWorkspace&, int, const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
   // p = R(θ)(ℓ, w)ᵀ ⇒ in the link frame p̈ = (−θ̈w − θ̇²ℓ − 2θ̇ẇ, θ̈ℓ − θ̇²w + ẅ); the tip normal is
   // (−w', 1)/√(1 + w'²) in that frame (w' the tip slope).
   const double l = basis_->length();
@@ -113,14 +119,6 @@ double OneLinkPlant::tip_normal_acceleration(int, const VecRef& q, const VecRef&
   const double ax = -th_dd * w - th_d * th_d * l - 2.0 * th_d * wd;
   const double ay = th_dd * l - th_d * th_d * w + wdd;
   return (-slope * ax + ay) / std::sqrt(1.0 + slope * slope);
-}
-
-std::unique_ptr<Plant> make_plant(const ArmSpec& arm) {
-  if (arm.links.empty()) throw InputError("arm: needs at least one link");
-  // One link with the nonlinear options goes to the general model; otherwise the linear model (6.47)/(6.52).
-  if (arm.links.size() == 1 && !arm.geometric_stiffening && arm.inertia_approximation == InertiaApproximation::Exact)
-    return std::make_unique<OneLinkPlant>(arm);
-  return std::make_unique<MultilinkPlant>(arm);  // (6.55)-(6.78)
 }
 
 }  // namespace flexlink

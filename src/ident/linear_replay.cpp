@@ -70,6 +70,7 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
                        const std::vector<double>& delta_dot0, std::vector<std::vector<double>>& out,
                        std::vector<double>* delta_end, std::vector<double>* delta_dot_end) const {
   const Plant& P = *plant_;
+  const auto ws = P.make_workspace();  // a replay's own: one LinearReplay may replay in several threads
   const int nq = nq_;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(nx_);
   x(0) = theta0.empty() ? 0.0 : theta0[0];
@@ -119,9 +120,9 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
     if (accelerometer) {  // the torque reaching the joint under the command's left limit (0 before the recording)
       v(0) = command(kk - 1 - delay_samples_);
       drive.joint_torques(x.data(), v, up);
-      P.forward_dynamics(q, qd, up, qdd);
+      P.forward_dynamics(*ws, q, qd, up, qdd);
     }
-    read_sensors(P, sensors, q, qd, encoder, qdd, row.data());
+    read_sensors(P, *ws, sensors, q, qd, encoder, qdd, row.data());
     std::size_t c = 0;
     for (; c < row.size(); ++c) out[c][k] = row[c];
     if (closed_loop_) {  // the controller's sample at t_k, if there is one; out: the torque held after it

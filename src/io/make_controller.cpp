@@ -47,12 +47,12 @@ OutputMap sensor_output_map(const std::vector<SensorSpec>& sensors, const std::v
     if (at == channels.end()) throw InputError("controller 'state_feedback': observer output '" + name + "' is not a sensor channel");
     pick.push_back(static_cast<std::size_t>(at - channels.begin()));
   }
-  return [sensors, pick, width = channels.size()](const Plant& plant, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+  return [sensors, pick, width = channels.size()](const Plant& plant, PlantWorkspace& ws, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                                   const Eigen::VectorXd& qdd, Eigen::Ref<Eigen::VectorXd> y) {
     Eigen::VectorXd encoder(plant.joints());
     for (int j = 0; j < plant.joints(); ++j) encoder(j) = plant.joint_angle(j, q);
     std::vector<double> all(width);
-    read_sensors(plant, sensors, q, qd, encoder, qdd, all.data());
+    read_sensors(plant, ws, sensors, q, qd, encoder, qdd, all.data());
     for (std::size_t i = 0; i < pick.size(); ++i) y(static_cast<Eigen::Index>(i)) = all[pick[i]];
   };
 }

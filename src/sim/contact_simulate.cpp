@@ -35,6 +35,7 @@ constexpr double kGrazeSpeed = 1e-7;
 // The run's state and everything the right-hand sides need.
 struct ContactRun {
   const MultilinkPlant* plant = nullptr;
+  std::unique_ptr<PlantWorkspace> ws;  // this run's own
   const SimulationSetup* setup = nullptr;
   const InputSignal* input = nullptr;
   Controller* controller = nullptr;
@@ -72,7 +73,7 @@ struct ContactRun {
   // The channels at (q, q̇) with accelerations `a` (for a tip accelerometer).
   void read_channels(const VecRef& qq, const VecRef& qqd, const VecRef& a) {
     for (int j = 0; j < n; ++j) encoder(j) = plant->joint_angle(j, qq);
-    read_sensors(*plant, setup->sensors, qq, qqd, encoder, a, channel_value.data());
+    read_sensors(*plant, *ws, setup->sensors, qq, qqd, encoder, a, channel_value.data());
   }
   void measure(double t, const VecRef& qq, const VecRef& qqd) {
     m.t = t;
@@ -145,7 +146,7 @@ struct ContactRun {
   // q̈ (and λ when constrained) at (q, q̇) under the torque `uu`.
   void accelerations(const Eigen::VectorXd& uu) {
     if (!part) {
-      plant->forward_dynamics(q, qd, uu, qdd);
+      plant->forward_dynamics(*ws, q, qd, uu, qdd);
       return;
     }
     part->accelerations(q, qd, uu, zdd, qdd, lam);
@@ -159,7 +160,7 @@ int free_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   Eigen::Map<Eigen::VectorXd> xd(N_VGetArrayPointer(ydot), 2 * r.nq);
   try {
     r.torque(t, x.head(r.nq), x.tail(r.nq), r.u);
-    r.plant->forward_dynamics(x.head(r.nq), x.tail(r.nq), r.u, r.qdd);
+    r.plant->forward_dynamics(*r.ws, x.head(r.nq), x.tail(r.nq), r.u, r.qdd);
   } catch (...) {
     r.failure = std::current_exception();
     return -1;
@@ -199,8 +200,8 @@ int dae_residual(sunrealtype t, N_Vector yy, N_Vector yp, N_Vector rr, void* dat
   const auto q = y.head(nq), v = y.segment(nq, nq), lam = y.segment(2 * nq, m), mu = y.segment(2 * nq + m, m);
   try {
     r.torque(t, q, v, r.u);
-    r.plant->inertia_matrix(q, r.H);
-    r.plant->forward_dynamics(q, v, r.u, r.qdd_free);
+    r.plant->inertia_matrix(*r.ws, q, r.H);
+    r.plant->forward_dynamics(*r.ws, q, v, r.u, r.qdd_free);
     r.con->jacobian(q, r.A);
     r.con->gap(q, r.phi);
   } catch (...) {
@@ -223,7 +224,7 @@ int cvode_roots(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
   try {
     if (r.mode() == Mode::Free) {
       Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(y), 2 * r.nq);
-      const Eigen::Vector2d tip = r.plant->tip_position(x.head(r.nq));
+      const Eigen::Vector2d tip = r.plant->tip_position(*r.ws, x.head(r.nq));
       for (int k = 0; k < r.ns; ++k) g[k] = r.gap(k, tip);
       return 0;
     }
@@ -234,7 +235,7 @@ int cvode_roots(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
     r.part->velocities(r.qwork, x.tail(nz), r.qdwork);
     r.torque(t, r.qwork, r.qdwork, r.u);
     r.part->multipliers(r.qwork, r.qdwork, r.u, r.lam);
-    const Eigen::Vector2d tip = r.plant->tip_position(r.qwork);
+    const Eigen::Vector2d tip = r.plant->tip_position(*r.ws, r.qwork);
     std::size_t a = 0;
     for (int k = 0; k < r.ns; ++k) {
       g[k] = r.on[k] ? r.lam(static_cast<Eigen::Index>(a++)) : r.gap(k, tip);
@@ -252,7 +253,7 @@ int ida_roots(sunrealtype, N_Vector yy, N_Vector, sunrealtype* g, void* data) {
   const int nq = r.nq;
   Eigen::Map<const Eigen::VectorXd> y(N_VGetArrayPointer(yy), 2 * nq + 2 * r.con->size());
   try {
-    const Eigen::Vector2d tip = r.plant->tip_position(y.head(nq));
+    const Eigen::Vector2d tip = r.plant->tip_position(*r.ws, y.head(nq));
     std::size_t a = 0;
     for (int k = 0; k < r.ns; ++k) {
       g[k] = r.on[k] ? y(2 * nq + static_cast<Eigen::Index>(a++)) : r.gap(k, tip);
@@ -452,6 +453,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
 
   ContactRun r;
   r.plant = plant;
+  r.ws = plant->make_workspace();
   r.setup = &s;
   r.n = plant->joints();
   r.nq = plant->dofs();
@@ -490,7 +492,7 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   }
   r.on.assign(static_cast<std::size_t>(r.ns), 0);
   {
-    const Eigen::Vector2d tip = plant->tip_position(r.q);
+    const Eigen::Vector2d tip = plant->tip_position(*r.ws, r.q);
     for (int k = 0; k < r.ns; ++k) {
       const double g = r.gap(k, tip);
       const std::string who = "contact.surfaces[" + std::to_string(k) + "] '" + r.surf[k].name + "': ";
@@ -600,14 +602,14 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
     for (int k = 0; k < ne; ++k) table.columns[c++].push_back(r.q(n + k));
     for (int k = 0; k < ne; ++k) table.columns[c++].push_back(r.qd(n + k));
     for (int j = 0; j < n; ++j) table.columns[c++].push_back(u_now(j));
-    const Eigen::Vector2d tip = plant->tip_position(r.q);
+    const Eigen::Vector2d tip = plant->tip_position(*r.ws, r.q);
     table.columns[c++].push_back(tip.x());
     table.columns[c++].push_back(tip.y());
     r.read_channels(r.q, r.qd, qdd_left);
     for (double v : r.channel_value) table.columns[c++].push_back(v);
     if (s.energy) {
-      table.columns[c++].push_back(plant->kinetic_energy(r.q, r.qd));
-      table.columns[c++].push_back(plant->potential_energy(r.q));
+      table.columns[c++].push_back(plant->kinetic_energy(*r.ws, r.q, r.qd));
+      table.columns[c++].push_back(plant->potential_energy(*r.ws, r.q));
     }
     table.columns[c++].push_back(static_cast<double>(r.active.size()));
     for (int k = 0; k < r.ns; ++k) table.columns[c++].push_back(lam_all(k));
@@ -635,11 +637,11 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
     }
     // impact: the normal velocity of the tip on k
     Eigen::MatrixXd J(2, nq), H(nq, nq);
-    plant->point_jacobian(n - 1, plant->basis(n - 1).length(), r.q, J);
+    plant->point_jacobian(*r.ws, n - 1, plant->basis(n - 1).length(), r.q, J);
     const Eigen::RowVectorXd Ak = r.surf[k].normal.transpose() * J;
     const double vn = Ak.dot(r.qd);  // < 0 approaching
     e.normal_speed = -vn;
-    plant->inertia_matrix(r.q, H);
+    plant->inertia_matrix(*r.ws, r.q, H);
     const Eigen::LLT<Eigen::MatrixXd> llt(H);
     const Eigen::VectorXd HiA = llt.solve(Ak.transpose());
     const double e_r = s.contact.restitution;

@@ -43,6 +43,7 @@ std::shared_ptr<const InversionNominal> inversion_nominal(const Plant& plant, co
   const Eigen::MatrixXd& C = law.output_matrix();
   Eigen::VectorXd zero = Eigen::VectorXd::Zero(n), unit = zero, a0(nq), a1(nq);
   Eigen::MatrixXd G(nq, n);
+  const auto ws = plant.make_workspace();
   for (Eigen::Index k = 0; k < rows; ++k) {
     const Eigen::VectorXd q = q_all.row(2 * k).transpose(), v = qd_all.row(2 * k).transpose();
     nom->q.row(k) = q.transpose();
@@ -50,11 +51,11 @@ std::shared_ptr<const InversionNominal> inversion_nominal(const Plant& plant, co
     nom->u.row(k) = u_all.row(std::min<Eigen::Index>(2 * k + 1, u_all.rows() - 1));
     nom->theta.row(k) = (C * q).transpose();
     nom->theta_rate.row(k) = (C * v).transpose();
-    plant.forward_dynamics(q, v, zero, a0);
+    plant.forward_dynamics(*ws, q, v, zero, a0);
     for (int j = 0; j < n; ++j) {
       unit.setZero();
       unit(j) = 1.0;
-      plant.forward_dynamics(q, v, unit, a1);
+      plant.forward_dynamics(*ws, q, v, unit, a1);
       G.col(j) = a1 - a0;
     }
     nom->S.push_back((C * G).inverse());

@@ -30,21 +30,21 @@ double strain_deflection(const SensorSpec& s, double length, double curvature) {
   return s.deflection_metres ? length * angle : angle;
 }
 
-double point_angle(const Plant& plant, int link, double x, const VecRef& q) {
+double point_angle(const Plant& plant, PlantWorkspace& ws, int link, double x, const VecRef& q) {
   // the link's base frame: the same arm with this link's deflection removed (its own δ do not move its base)
   thread_local Eigen::VectorXd rigid;
   rigid = q;
   int at = plant.joints();
   for (int i = 0; i < link; ++i) at += plant.basis(i).size();
   rigid.segment(at, plant.basis(link).size()).setZero();
-  const Eigen::Vector2d base = plant.point_position(link, 0.0, q);
-  const Eigen::Vector2d chord = plant.point_position(link, x, rigid) - plant.point_position(link, 0.0, rigid);
-  const Eigen::Vector2d d = plant.point_position(link, x, q) - base;
+  const Eigen::Vector2d base = plant.point_position(ws, link, 0.0, q);
+  const Eigen::Vector2d chord = plant.point_position(ws, link, x, rigid) - plant.point_position(ws, link, 0.0, rigid);
+  const Eigen::Vector2d d = plant.point_position(ws, link, x, q) - base;
   const Eigen::Vector2d normal(-chord.y(), chord.x());
   return std::atan2(chord.y(), chord.x()) + d.dot(normal) / chord.squaredNorm();  // α + w(x)/x
 }
 
-void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, const VecRef& q, const VecRef& qd,
+void read_sensors(const Plant& plant, PlantWorkspace& ws, const std::vector<SensorSpec>& sensors, const VecRef& q, const VecRef& qd,
                   const VecRef& encoder_angle, const VecRef& qdd, double* out) {
   std::size_t c = 0;
   for (const SensorSpec& sen : sensors) {
@@ -54,16 +54,16 @@ void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, co
     };
     switch (sen.kind) {
       case SensorKind::JointAngle: put(encoder_angle(sen.joint - 1)); break;
-      case SensorKind::Strain: put(0.0 - sen.half_thickness * plant.curvature(sen.link - 1, sen.position, q)); break;
-      case SensorKind::TipAcceleration: put(plant.tip_normal_acceleration(sen.link - 1, q, qd, qdd)); break;
+      case SensorKind::Strain: put(0.0 - sen.half_thickness * plant.curvature(ws, sen.link - 1, sen.position, q)); break;
+      case SensorKind::TipAcceleration: put(plant.tip_normal_acceleration(ws, sen.link - 1, q, qd, qdd)); break;
       case SensorKind::TipPosition: {
-        const Eigen::Vector2d p = plant.point_position(sen.link - 1, plant.basis(sen.link - 1).length(), q);
+        const Eigen::Vector2d p = plant.point_position(ws, sen.link - 1, plant.basis(sen.link - 1).length(), q);
         put(p.x());
         put(p.y());
         break;
       }
-      case SensorKind::PointAngle: put(point_angle(plant, sen.link - 1, sen.position, q)); break;
-      case SensorKind::Deflection: put(strain_deflection(sen, plant.basis(sen.link - 1).length(), plant.curvature(sen.link - 1, sen.position, q))); break;
+      case SensorKind::PointAngle: put(point_angle(plant, ws, sen.link - 1, sen.position, q)); break;
+      case SensorKind::Deflection: put(strain_deflection(sen, plant.basis(sen.link - 1).length(), plant.curvature(ws, sen.link - 1, sen.position, q))); break;
     }
   }
 }

@@ -30,6 +30,7 @@ using detail::VectorPtr;
 // Everything the right-hand side needs; no allocation inside rhs().
 struct Integration {
   const Plant* plant = nullptr;
+  std::unique_ptr<PlantWorkspace> ws;  // this run's own: runs on one plant in several threads do not share it
   const InputSignal* input = nullptr;
   const std::vector<SensorSpec>* sensors = nullptr;
   Controller* controller = nullptr;  // nullptr: open loop
@@ -97,9 +98,9 @@ struct Integration {
       u = u_left;
       joint_torques(x);
       u = u_saved;
-      plant->forward_dynamics(q, qd, u_plant, qdd_left);
+      plant->forward_dynamics(*ws, q, qd, u_plant, qdd_left);
     }
-    flexlink::read_sensors(*plant, *sensors, q, qd, encoder, qdd_left, channel_value.data());
+    flexlink::read_sensors(*plant, *ws, *sensors, q, qd, encoder, qdd_left, channel_value.data());
   }
 
   // ---- the controller's measurement ------------------------------------------------------------------------
@@ -135,7 +136,7 @@ int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
   try {  // no exception may cross CVODE's C frames
     in.torque(t, xp, in.u);
     in.joint_torques(xp);
-    in.plant->forward_dynamics(q, qd, in.u_plant, in.qdd);
+    in.plant->forward_dynamics(*in.ws, q, qd, in.u_plant, in.qdd);
   } catch (...) {
     in.failure = std::current_exception();
     return -1;  // unrecoverable: CVode returns, simulate() rethrows
@@ -280,6 +281,7 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     if (index < 1 || index > n) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(index) + " out of range");
   }
   in.plant = &plant;
+  in.ws = plant.make_workspace();
   in.input = &input;
   in.sensors = &s.sensors;
   const std::vector<std::string> channels = sensor_columns(s.sensors);
@@ -444,14 +446,14 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
     for (int k = 0; k < ne; ++k) table.columns[c++].push_back(q(n + k));
     for (int k = 0; k < ne; ++k) table.columns[c++].push_back(qd(n + k));
     for (int j = 0; j < n; ++j) table.columns[c++].push_back(in.u(j));
-    const Eigen::Vector2d tip = plant.point_position(n - 1, tip_l, q);
+    const Eigen::Vector2d tip = plant.point_position(*in.ws, n - 1, tip_l, q);
     table.columns[c++].push_back(tip.x());
     table.columns[c++].push_back(tip.y());
     in.read_sensors(xp, u_left, in.has_accelerometer);
     for (double v : in.channel_value) table.columns[c++].push_back(v);
     if (s.energy) {
-      table.columns[c++].push_back(plant.kinetic_energy(q, qd));
-      table.columns[c++].push_back(plant.potential_energy(q));
+      table.columns[c++].push_back(plant.kinetic_energy(*in.ws, q, qd));
+      table.columns[c++].push_back(plant.potential_energy(*in.ws, q));
     }
   };
   // A controller sample at t: the held torque for the next period (the left limit `u_left` is in force).

@@ -600,6 +600,22 @@ TEST(Multilink, EvaluationDoesNotAllocate) {
                      p.point_position(0, 0.1, q).x() + p.curvature(0, 0.1, q);
     Eigen::internal::set_is_malloc_allowed(true);
     EXPECT_TRUE(std::isfinite(e + s + qdd.sum()));
+    // the same with a workspace of the caller's (plant.hpp): made once, then evaluation allocates nothing
+    const auto ws = p.make_workspace();
+    Eigen::VectorXd qdd_ws(p.dofs());
+    Eigen::internal::set_is_malloc_allowed(false);
+    p.forward_dynamics(*ws, q, qd, u, qdd_ws);
+    p.inertia_matrix(*ws, q, H);
+    p.coriolis_vector(*ws, q, qd, c);
+    p.gravity_vector(*ws, q, g);
+    p.inverse_dynamics(*ws, q, qd, qdd_ws, uu, res);
+    const double e_ws = p.kinetic_energy(*ws, q, qd) + p.potential_energy(*ws, q);
+    const double s_ws = p.tip_normal_acceleration(*ws, p.joints() - 1, q, qd, qdd_ws) + p.joint_angle(0, q) +
+                        p.point_position(*ws, 0, 0.1, q).x() + p.curvature(*ws, 0, 0.1, q);
+    Eigen::internal::set_is_malloc_allowed(true);
+    EXPECT_EQ(qdd_ws, qdd);
+    EXPECT_EQ(e_ws, e);
+    EXPECT_EQ(s_ws, s);
   }
 }
 #else

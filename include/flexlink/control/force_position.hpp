@@ -96,6 +96,7 @@ class ForcePosition final : public Controller {
  private:
   ForcePositionGains g_;
   const MultilinkPlant* plant_ = nullptr;
+  WorkspaceHandle ws_;  // the plant evaluated in a workspace of this controller's own
   int n_ = 0, nq_ = 0, nf_ = 0;
   Eigen::VectorXd kp_, kd_, lam_d_, qM_, qdM_, q0_, grav_, zeta_, zeta_bar_, zeta_dot_, eta_, xF_, uF_, uf_;
   Eigen::MatrixXd F_, J_, Kff_;

@@ -57,6 +57,7 @@ class Inversion final : public Controller {
  private:
   InversionGains gains_;
   const Plant* model_ = nullptr;
+  WorkspaceHandle ws_;  // the model evaluated in a workspace of this controller's own
   Eigen::MatrixXd C_, G_, CG_;
   Eigen::VectorXd kp_, kd_, setpoint_, y_d_, yd_d_, ydd_d_, y_, ydot_, qdd0_, qdd_, unit_, u0_;
   Eigen::PartialPivLU<Eigen::MatrixXd> lu_;

@@ -89,6 +89,7 @@ class NonlinearRegulator final : public Controller {
   void nominal_torque(double t) const;  // fills qd_, qdot_d_, qddot_d_, ud_
   NonlinearRegulatorGains gains_;
   const Plant* model_ = nullptr;
+  WorkspaceHandle ws_;  // the model evaluated in a workspace of this controller's own
   Eigen::VectorXd kp_, kd_;
   Eigen::MatrixXd F_, Bt_inv_;  // Bt_inv_: (B_θᵀ)⁻¹
   mutable Eigen::VectorXd q_d_, qdot_d_, qddot_d_, ud_, zero_, a0_, f_, x_;

@@ -30,8 +30,9 @@ namespace flexlink {
 
 enum class FeedbackDesign { Lqr, Poles, Gain };
 
-//! y = h(q, q̇, q̈) for the observer's channels: fills `y` (one entry per StateFeedbackDesign::outputs).
-using OutputMap = std::function<void(const Plant&, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+//! y = h(q, q̇, q̈) for the observer's channels: fills `y` (one entry per StateFeedbackDesign::outputs), evaluating the
+//! plant in the workspace it is given.
+using OutputMap = std::function<void(const Plant&, PlantWorkspace&, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                      const Eigen::VectorXd& qdd, Eigen::Ref<Eigen::VectorXd> y)>;
 
 struct StateFeedbackDesign {

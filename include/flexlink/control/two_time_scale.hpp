@@ -57,6 +57,7 @@ class TwoTimeScale final : public Controller {
  private:
   TwoTimeScaleGains gains_;
   const Plant* plant_ = nullptr;
+  WorkspaceHandle ws_;  // the plant evaluated in a workspace of this controller's own
   double epsilon_ = 0.0;
   Eigen::MatrixXd K_, F_f_, A_f_, B_f_, H_, M_;
   Eigen::VectorXcd fast_poles_;

@@ -39,6 +39,7 @@ class TipConstraint {
  private:
   const MultilinkPlant* plant_;
   std::vector<Surface> surfaces_;
+  WorkspaceHandle ws_;          // the plant evaluated in a workspace of the constraint's own (one run's)
   mutable Eigen::MatrixXd J_;   // 2 × dofs tip Jacobian
   mutable Eigen::VectorXd zero_;
 };

@@ -78,7 +78,8 @@ class CoordinatePartition {
   const MultilinkPlant* p_;
   int m_ = 0, nq_ = 0;
   std::vector<int> dep_, ind_;
-  // workspace
+  // workspace (the plant's included: a partition is one run's)
+  WorkspaceHandle ws_;
   mutable Eigen::MatrixXd A_, Ar1_, H_, T_, HT_, Mc_, HinvAt_, S_;
   mutable Eigen::VectorXd phi_, bias_, qdd_free_, f_, s_, r_, zdd_, lam_, tmp_, col_;
   mutable Eigen::PartialPivLU<Eigen::MatrixXd> lu_m_;

@@ -71,10 +71,11 @@
 /// gravity is the base accelerating by −g_0, the payload a body without coordinates. O(n·(3 + n_e)³) flops;
 /// links of 1 to 6 modes run at fixed size (Eigen unrolls the small products and factorisations).
 ///
-/// Model/Workspace split: the constructor computes everything that does not depend on q (bases, modal
-/// integrals, index maps, the frame-angle vectors a_i, the constant part of H, K, D, Bᵀ); evaluation
-/// writes only into preallocated `mutable` scratch buffers and does not allocate. Hence one
-/// MultilinkPlant must not be evaluated from two threads at once: build one per thread.
+/// Model and data apart (plant.hpp): the constructor computes everything that does not depend on q (bases,
+/// modal integrals, index maps, the frame-angle vectors a_i, the constant part of H, K, D, Bᵀ); evaluation
+/// writes only into the PlantWorkspace it is given (make_workspace()) and does not allocate, so threads with
+/// a workspace each share one MultilinkPlant. Every evaluation below has an overload without the workspace
+/// that uses the plant's own (one thread at a time).
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -102,76 +103,85 @@ class MultilinkPlant final : public Plant {
   int dofs() const override { return nq_; }
   const ArmSpec& arm() const override { return arm_; }
   const ModalBasis& basis(int link) const override { return *links_[check_link(link)].basis; }
+  std::unique_ptr<PlantWorkspace> make_workspace() const override;
+  using Plant::curvature;  // the overloads on the plant's own workspace
+  using Plant::forward_dynamics;
+  using Plant::gravity_vector;
+  using Plant::inertia_matrix;
+  using Plant::kinetic_energy;
+  using Plant::point_position;
+  using Plant::potential_energy;
+  using Plant::tip_normal_acceleration;
 
   //! q̈ of (6.77) in O(n) by the articulated-body recursion over the links (below); with a Property 6.4
   //! approximation, forward_dynamics_dense(). InputError naming q when H(q) is not (numerically) positive
   //! definite.
-  void forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const override;
+  void forward_dynamics(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const override;
   //! q̈ = H⁻¹(Bᵀ(u + τ_c) − c − g − Dq̇ − Kq) (6.77) with H(q) assembled (O(n·nq²)) and factorised by an
   //! in-place Cholesky (O(nq³)): the reference the recursion is tested against, and the path of the
   //! Property 6.4 approximations.
-  void forward_dynamics_dense(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
+  void forward_dynamics_dense(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
   //! T(q, q̇) = Σ T_hi + Σ T_li + T_p (6.62)-(6.65), from the velocities (not from H).
-  double kinetic_energy(const VecRef& q, const VecRef& qd) const override;
+  double kinetic_energy(PlantWorkspace& ws, const VecRef& q, const VecRef& qd) const override;
   //! U(q) = ½δᵀKδ + U_g(q) (6.68)-(6.72), (6.76).
-  double potential_energy(const VecRef& q) const override;
+  double potential_energy(PlantWorkspace& ws, const VecRef& q) const override;
   //! θ_j + φ_j'(0)ᵀδ_j: hub j relative to link j−1's tip frame (what the encoder of joint j reads).
   double joint_angle(int joint, const VecRef& q) const override;
   //! Its rate B_j q̇ (joint friction acts on it).
   double joint_rate(int joint, const VecRef& q, const VecRef& qd) const override;
   //! p_i(x) = r_i + R(α_i)(x + u_i(x), w_i(x))ᵀ (6.56); u_i = 0 without geometric stiffening.
-  Eigen::Vector2d point_position(int link, double x, const VecRef& q) const override;
+  Eigen::Vector2d point_position(PlantWorkspace& ws, int link, double x, const VecRef& q) const override;
   //! w_i''(x) = φ_i''(x)ᵀδ_i.
-  double curvature(int link, double x, const VecRef& q) const override;
+  double curvature(PlantWorkspace& ws, int link, double x, const VecRef& q) const override;
   //! p̈ of link i's tip along the centreline normal R(α_i)(−w', 1 + u')ᵀ/|·| at the tip (w' the tip slope,
   //! u' = −½w'² with geometric stiffening, else 0), kinematic only.
-  double tip_normal_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd) const override;
+  double tip_normal_acceleration(PlantWorkspace& ws, int link, const VecRef& q, const VecRef& qd, const VecRef& qdd) const override;
 
   // ---- kinematics (6.55)-(6.61) ----------------------------------------------------------------------
   //! α_i of every link (n values) (6.58).
-  void frame_angles(const VecRef& q, VecOut alpha) const;
+  void frame_angles(PlantWorkspace& ws, const VecRef& q, VecOut alpha) const;
   //! r_1 = 0, r_2 … r_{n+1} (the last is link n's tip) as the columns of a 2 × (n+1) matrix (6.56).
-  void joint_positions(const VecRef& q, MatOut r) const;
+  void joint_positions(PlantWorkspace& ws, const VecRef& q, MatOut r) const;
   //! r_{n+1}, the tip of the last link.
-  Eigen::Vector2d tip_position(const VecRef& q) const;
+  Eigen::Vector2d tip_position(PlantWorkspace& ws, const VecRef& q) const;
   //! α_n + w_n'(ℓ_n), the angle of the last link's tip frame (the payload's orientation).
-  double tip_orientation(const VecRef& q) const;
+  double tip_orientation(PlantWorkspace& ws, const VecRef& q) const;
   //! p̈ of the last link's tip, R-frame sum of (6.56) differentiated twice (kinematic only): J_p q̈ + J̇_p q̇, so with
   //! q̈ = 0 it is the velocity-product term J̇_p q̇ a tip constraint's Ȧq̇ needs.
-  Eigen::Vector2d tip_acceleration(const VecRef& q, const VecRef& qd, const VecRef& qdd) const;
+  Eigen::Vector2d tip_acceleration(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& qdd) const;
   //! ṗ_i(x) = J_p(x) q̇ (6.59).
-  Eigen::Vector2d point_velocity(int link, double x, const VecRef& q, const VecRef& qd) const;
+  Eigen::Vector2d point_velocity(PlantWorkspace& ws, int link, double x, const VecRef& q, const VecRef& qd) const;
   //! J_p = ∂p_i(x)/∂q (2 × nq: θ columns, then δ columns) = ∂r_i/∂q + S(p − r_i)a_iᵀ + R(α_i)e_y φ_i(x)ᵀE_i
   //! (− R(α_i)e_x (G_i(x)δ_i)ᵀE_i with geometric stiffening).
-  void point_jacobian(int link, double x, const VecRef& q, MatOut J) const;
+  void point_jacobian(PlantWorkspace& ws, int link, double x, const VecRef& q, MatOut J) const;
   //! u_i(x) = −½δ_iᵀG_i(x)δ_i, the axial foreshortening of link i at x (0 without geometric stiffening).
-  double axial_displacement(int link, double x, const VecRef& q) const;
+  double axial_displacement(PlantWorkspace& ws, int link, double x, const VecRef& q) const;
 
   // ---- dynamics (6.75)-(6.80) -------------------------------------------------------------------------
   //! H(q), symmetric positive definite (6.75); blocks H_θθ = top-left n × n, H_θδ, H_δδ. With a Property 6.4
   //! approximation, H̃(q) (the matrix the model uses everywhere).
-  void inertia_matrix(const VecRef& q, MatOut H) const;
+  void inertia_matrix(PlantWorkspace& ws, const VecRef& q, MatOut H) const;
   //! Block views of an nq × nq matrix partitioned as (6.75) (H, C, K, D): θθ (n × n), θδ, δθ, δδ.
   auto theta_theta(const Eigen::MatrixXd& M) const { return M.topLeftCorner(n_, n_); }
   auto theta_delta(const Eigen::MatrixXd& M) const { return M.topRightCorner(n_, nq_ - n_); }
   auto delta_theta(const Eigen::MatrixXd& M) const { return M.bottomLeftCorner(nq_ - n_, n_); }
   auto delta_delta(const Eigen::MatrixXd& M) const { return M.bottomRightCorner(nq_ - n_, nq_ - n_); }
   //! ∂H/∂q_k (analytic; of H̃ with an approximation, so zero for a δ coordinate there).
-  void inertia_derivative(const VecRef& q, int k, MatOut dH) const;
+  void inertia_derivative(PlantWorkspace& ws, const VecRef& q, int k, MatOut dH) const;
   //! c(q, q̇) = Ḣq̇ − ½∂(q̇ᵀHq̇)/∂q (6.77), exact, O(n·nq) (O(n) ∂H̃/∂θ_k with an approximation).
-  void coriolis_vector(const VecRef& q, const VecRef& qd, VecOut c) const;
+  void coriolis_vector(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, VecOut c) const;
   //! C(q, q̇) of (6.78)/(6.80): C_ij = Σ_k ½(∂H_ij/∂q_k + ∂H_ik/∂q_j − ∂H_jk/∂q_i) q̇_k, so Cq̇ = c and
   //! Ḣ − 2C is skew-symmetric (Property 6.2). Builds every ∂H/∂q_k (O(nq) times the cost of H).
-  void coriolis_matrix(const VecRef& q, const VecRef& qd, MatOut C) const;
+  void coriolis_matrix(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, MatOut C) const;
   //! g(q) = ∂U_g/∂q (6.70)-(6.72).
-  void gravity_vector(const VecRef& q, VecOut g) const;
+  void gravity_vector(PlantWorkspace& ws, const VecRef& q, VecOut g) const;
   //! ∂g/∂q = ∂²U_g/∂q² (nq × nq, symmetric), analytic, with or without geometric stiffening: the gravity
   //! stiffness blocks ∂g_θ/∂θ, ∂g_θ/∂δ, ∂g_δ/∂θ of (6.99) (and ∂g_δ/∂δ, which (6.99) neglects). From
   //! U_g = −Σ_i g_0ᵀR(α_i)h_i(δ_i), h_i = m_i⁺(ℓ_i + u_i(ℓ_i), w_i(ℓ_i))ᵀ + (m_i r_i + ∫ρu_i, μ_iᵀδ_i)ᵀ with
   //! m_i⁺ the mass beyond link i (hubs, links, payload) and α_i = a_iᵀq. Does not allocate.
-  void gravity_jacobian(const VecRef& q, MatOut dg) const;
+  void gravity_jacobian(PlantWorkspace& ws, const VecRef& q, MatOut dg) const;
   //! ∂U_4/∂q (nq; 0 on the joint rows, and everywhere without geometric stiffening): the elastic force beyond Kq.
-  void nonlinear_elastic_force(const VecRef& q, VecOut f) const;
+  void nonlinear_elastic_force(PlantWorkspace& ws, const VecRef& q, VecOut f) const;
   //! ∂²U_4/∂q² (nq × nq, symmetric): its tangent stiffness, for linearising about a deflected equilibrium.
   void nonlinear_elastic_jacobian(const VecRef& q, MatOut k) const;
   //! K: block diagonal, link i's block k_i of (6.79) on its δ_i, zero on θ (6.76).
@@ -185,12 +195,39 @@ class MultilinkPlant final : public Plant {
   //! Inverse dynamics of (6.77): τ = Hq̈ + c + g + Dq̇ + Kq − Bᵀτ_c; u = τ_θ (the θ rows of Bᵀ are the
   //! identity) and `flexible_residual` = τ_δ − (Bᵀu)_δ, zero when (q, q̇, q̈) satisfies the flexible
   //! equations (6.74).
-  void inverse_dynamics(const VecRef& q, const VecRef& qd, const VecRef& qdd, VecOut u,
+  void inverse_dynamics(PlantWorkspace& ws, const VecRef& q, const VecRef& qd, const VecRef& qdd, VecOut u,
                         VecOut flexible_residual) const;
   //! ½δᵀKδ (6.76).
-  double elastic_energy(const VecRef& q) const;
+  double elastic_energy(PlantWorkspace& ws, const VecRef& q) const;
   //! U_g(q) (6.70)-(6.72).
-  double gravitational_energy(const VecRef& q) const;
+  double gravitational_energy(PlantWorkspace& ws, const VecRef& q) const;
+
+  // ---- the same on the plant's own workspace (one thread at a time) ----------------------------------
+  void forward_dynamics_dense(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const {
+    forward_dynamics_dense(own_workspace(), q, qd, u, qdd);
+  }
+  void frame_angles(const VecRef& q, VecOut alpha) const { frame_angles(own_workspace(), q, alpha); }
+  void joint_positions(const VecRef& q, MatOut r) const { joint_positions(own_workspace(), q, r); }
+  Eigen::Vector2d tip_position(const VecRef& q) const { return tip_position(own_workspace(), q); }
+  double tip_orientation(const VecRef& q) const { return tip_orientation(own_workspace(), q); }
+  Eigen::Vector2d tip_acceleration(const VecRef& q, const VecRef& qd, const VecRef& qdd) const {
+    return tip_acceleration(own_workspace(), q, qd, qdd);
+  }
+  Eigen::Vector2d point_velocity(int link, double x, const VecRef& q, const VecRef& qd) const {
+    return point_velocity(own_workspace(), link, x, q, qd);
+  }
+  void point_jacobian(int link, double x, const VecRef& q, MatOut J) const { point_jacobian(own_workspace(), link, x, q, J); }
+  double axial_displacement(int link, double x, const VecRef& q) const { return axial_displacement(own_workspace(), link, x, q); }
+  void inertia_derivative(const VecRef& q, int k, MatOut dH) const { inertia_derivative(own_workspace(), q, k, dH); }
+  void coriolis_vector(const VecRef& q, const VecRef& qd, VecOut c) const { coriolis_vector(own_workspace(), q, qd, c); }
+  void coriolis_matrix(const VecRef& q, const VecRef& qd, MatOut C) const { coriolis_matrix(own_workspace(), q, qd, C); }
+  void gravity_jacobian(const VecRef& q, MatOut dg) const { gravity_jacobian(own_workspace(), q, dg); }
+  void nonlinear_elastic_force(const VecRef& q, VecOut f) const { nonlinear_elastic_force(own_workspace(), q, f); }
+  void inverse_dynamics(const VecRef& q, const VecRef& qd, const VecRef& qdd, VecOut u, VecOut flexible_residual) const {
+    inverse_dynamics(own_workspace(), q, qd, qdd, u, flexible_residual);
+  }
+  double elastic_energy(const VecRef& q) const { return elastic_energy(own_workspace(), q); }
+  double gravitational_energy(const VecRef& q) const { return gravitational_energy(own_workspace(), q); }
 
   // ---- model data ------------------------------------------------------------------------------------
   bool geometric_stiffening() const { return stiff_; }
@@ -233,9 +270,11 @@ class MultilinkPlant final : public Plant {
   Eigen::MatrixXd H0_;  // the q-independent part of H
   Eigen::MatrixXd Hc_;  // H(0): the constant blocks of the approximations (b), (c)
   Eigen::MatrixXd K_, D_, Bt_;
+  Eigen::MatrixXd V0_;  // nq × cs·n: the constant columns of the workspace's V (a_i, E_iᵀμ_i)
 
   // Workspace: per-evaluation buffers (sized in the constructor; nothing below allocates).
-  struct Workspace {
+  struct Workspace final : PlantWorkspace {
+    explicit Workspace(const MultilinkPlant& p) : PlantWorkspace(p) {}
     Eigen::VectorXd we, wpe, mud;  // per link: w_i(ℓ), w_i'(ℓ), μᵀδ_i
     Eigen::VectorXd ue, urho;      // per link: u_i(ℓ) = −½δᵀG(ℓ)δ, ∫ρu_i = −½δᵀG_ρδ (stiffening)
     Eigen::VectorXd gl, grho;      // G(ℓ)δ_i, G_ρδ_i stacked like δ (nq, θ part unused)
@@ -278,7 +317,6 @@ class MultilinkPlant final : public Plant {
     };
     std::vector<Body> body;
   };
-  mutable Workspace ws_;
 
   void build(std::vector<std::unique_ptr<ModalBasis>> bases);
   int check_link(int link) const;
@@ -289,38 +327,40 @@ class MultilinkPlant final : public Plant {
   //! counts as singular.
   static constexpr double kPivotTolerance = 1e-13;
   //! Per-link deflection scalars, frame angles, joint positions.
-  void pose(const VecRef& q) const;
+  void pose(Workspace& w, const VecRef& q) const;
   //! After pose(): ϱδ, Jt (and Jts), U.
-  void jacobians(const VecRef& q) const;
-  //! Stiffening: ws_.rel[i] at δ_i (O(n_e⁴)).
-  void relative_terms(int link, const VecRef& q) const;
-  //! After jacobians(): H into ws_.H.
-  void assemble_inertia() const;
+  void jacobians(Workspace& w, const VecRef& q) const;
+  //! Stiffening: w.rel[i] at δ_i (O(n_e⁴)).
+  void relative_terms(Workspace& w, int link, const VecRef& q) const;
+  //! After jacobians(): H into w.H.
+  void assemble_inertia(Workspace& w) const;
   //! After jacobians(): ∂H/∂q_k into dH.
-  void assemble_inertia_derivative(int k, MatOut dH) const;
+  void assemble_inertia_derivative(Workspace& w, int k, MatOut dH) const;
   //! pose() and jacobians() at the configuration the kinetic energy is evaluated at (q, or (θ, 0)).
-  void kinetic_pose(const VecRef& q) const;
-  //! After kinetic_pose(): H̃ into ws_.H (H with the approximation's constant blocks).
-  void assemble_kinetic_inertia() const;
+  void kinetic_pose(Workspace& w, const VecRef& q) const;
+  //! After kinetic_pose(): H̃ into w.H (H with the approximation's constant blocks).
+  void assemble_kinetic_inertia(Workspace& w) const;
   //! After kinetic_pose(): ∂H̃/∂q_k into dH.
-  void kinetic_inertia_derivative(int k, MatOut dH) const;
+  void kinetic_inertia_derivative(Workspace& w, int k, MatOut dH) const;
   //! After kinetic_pose() with an approximation: adds c̃ = Σ_k θ̇_k (∂H̃/∂θ_k)q̇ − ½(q̇ᵀ∂H̃/∂θ_i q̇)_i to out.
-  void add_approximate_coriolis(const VecRef& qd, VecOut out) const;
-  //! G_i(x)δ_i into ws_.gx[link] and u_i(x) returned (stiffening; pose() not needed).
-  double foreshortening(int link, double x, const VecRef& q) const;
+  void add_approximate_coriolis(Workspace& w, const VecRef& qd, VecOut out) const;
+  //! G_i(x)δ_i into w.gx[link] and u_i(x) returned (stiffening; pose() not needed).
+  double foreshortening(Workspace& w, int link, double x, const VecRef& q) const;
   //! f −= ∂U_4/∂δ_i of link i (f its δ segment); returns U_4 of the link. Stiffening only.
-  double subtract_curvature_force(int link, const Eigen::Ref<const Eigen::VectorXd>& d, Eigen::Ref<Eigen::VectorXd> f) const;
+  double subtract_curvature_force(Workspace& w, int link, const Eigen::Ref<const Eigen::VectorXd>& d, Eigen::Ref<Eigen::VectorXd> f) const;
   //! After jacobians(): Σ∫dm J_pᵀ p̈_0 with p̈_0 the point accelerations at q̈ = 0 for a base accelerating by
   //! a0: c(q, q̇) when a0 = 0, + g(q) when a0 = −g_0; `velocity` false takes q̇ = 0 (qd unused).
-  void bias_forces(const VecRef& qd, bool velocity, const Eigen::Vector2d& a0, VecOut out) const;
+  void bias_forces(Workspace& w, const VecRef& qd, bool velocity, const Eigen::Vector2d& a0, VecOut out) const;
   double coulomb(int joint, double rate) const;
   //! p̈ of link `link`'s tip as r̈_link (`base`, world frame) plus (lx, ly) in link `link`'s frame.
-  void link_tip_acceleration(int link, const VecRef& q, const VecRef& qd, const VecRef& qdd, Eigen::Vector2d& base,
+  void link_tip_acceleration(Workspace& w, int link, const VecRef& q, const VecRef& qd, const VecRef& qdd, Eigen::Vector2d& base,
                              double& lx, double& ly) const;
   //! forward_dynamics of the exact model by the recursion (multilink_recursive.cpp); needs no earlier call.
-  void recursive_forward_dynamics(const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
-  //! Sizes the recursion's per-body buffers and D_ν of each link (end of build()).
+  void recursive_forward_dynamics(Workspace& w, const VecRef& q, const VecRef& qd, const VecRef& u, VecOut qdd) const;
+  //! D_ν and K_ν of each link (end of build()).
   void build_recursion();
+  //! Sizes the recursion's per-body buffers of a new workspace.
+  void size_recursion(Workspace& w) const;
   //! InputError naming q: H(q) not positive definite.
   [[noreturn]] void throw_singular(const VecRef& q) const;
 };

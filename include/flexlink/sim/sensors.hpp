@@ -23,7 +23,7 @@ bool reads_acceleration(const std::vector<SensorSpec>& sensors);
 //! θ_i = ŷ(x_i)/x_i of (13)). The atan2 of the point's model position would shorten a deflected beam by (w/x)³/3 —
 //! 0.02 rad at the 0.4 rad of a motor step against a held tip. The truth plant's camera reads atan2 of its
 //! geometrically exact position.
-double point_angle(const Plant& plant, int link, double x, const VecRef& q);
+double point_angle(const Plant& plant, PlantWorkspace& ws, int link, double x, const VecRef& q);
 
 //! What a deflection sensor (SensorKind::Deflection) reads for the link's curvature w''(x) at its gauge: the strain
 //! h w'' times its calibration (rad per strain; ℓ/(3h) by default, the static cantilever's tip angle per base strain —
@@ -33,8 +33,8 @@ double strain_deflection(const SensorSpec& s, double length, double curvature);
 //! Every channel (sensor_columns() order) into `out` at state (q, q̇): a joint_angle sensor reads
 //! `encoder_angle(joint)` (the motor shaft's on a compliant joint, else the hub's), a tip_acceleration sensor
 //! uses `qdd` (the accelerations under the torque in force; ignored when reads_acceleration() is false).
-//! Allocation-free.
-void read_sensors(const Plant& plant, const std::vector<SensorSpec>& sensors, const VecRef& q, const VecRef& qd,
+//! Allocation-free; evaluates `plant` in `ws`.
+void read_sensors(const Plant& plant, PlantWorkspace& ws, const std::vector<SensorSpec>& sensors, const VecRef& q, const VecRef& qd,
                   const VecRef& encoder_angle, const VecRef& qdd, double* out);
 
 }  // namespace flexlink
