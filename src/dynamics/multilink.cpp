@@ -823,7 +823,7 @@ void MultilinkPlant::gravity_jacobian(PlantWorkspace& ws, const VecRef& q, MatOu
     throw InputError("gravity_jacobian: the output must be " + std::to_string(nq_) + " × " + std::to_string(nq_));
   pose(w, q);
   dg.setZero();
-  // U_g = Σ_i f_i, f_i = −g_0ᵀR(α_i)h_i(δ_i) (the r_j of gravitational_energy(w) summed link by link), so
+  // U_g = Σ_i f_i, f_i = −g_0ᵀR(α_i)h_i(δ_i) (the r_j of gravitational_energy() summed link by link), so
   //   ∂²f_i/∂α² = g_0ᵀR h_i,  ∂²f_i/∂α∂δ = −g_0ᵀSR ∂h_i/∂δ,  ∂²f_i/∂δ² = −g_0ᵀR ∂²h_i/∂δ²,
   // with ∂h_y/∂δ = m⁺φ(ℓ) + μ and, with stiffening only, ∂h_x/∂δ = −(m⁺G(ℓ) + G_ρ)δ, ∂²h_x/∂δ² = −(m⁺G(ℓ) + G_ρ).
   const Eigen::Vector2d& g0 = arm_.gravity;

@@ -116,7 +116,7 @@ void MultilinkPlant::recursive_forward_dynamics(Workspace& w, const VecRef& q, c
       }
 
       // b_i: ∫ρ p̈ at χ̈ = 0 is σ̈ = R(−α̇²(m r + ∫ρu) − 2α̇ μᵀδ̇ + (∫ρu)¨, −α̇² μᵀδ + 2α̇(∫ρu)˙)ᵀ; the (α, δ) rows
-      // are the relative part d/dt ∂T_rel/∂(α̇, δ̇) − ∂T_rel/∂(α, δ) (as bias_forces(w)).
+      // are the relative part d/dt ∂T_rel/∂(α̇, δ̇) − ∂T_rel/∂(α, δ) (as bias_forces()).
       Map<Matrix<double, M, 1>> pA(b.pA.data(), m);
       double mudd = mu.dot(dd), urd = 0.0, urdd = 0.0;
       if (stiff_) {

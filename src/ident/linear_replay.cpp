@@ -94,9 +94,7 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
     controller->reset(P);
     size_measurement(*controller, P, m);
   }
-  double enc_gain = 1.0, enc_bias = 0.0;
-  for (const SensorSpec& sen : model_.sensors)
-    if (sen.kind == SensorKind::JointAngle && sen.joint == 1) enc_gain = sen.gain, enc_bias = sen.bias;
+  const EncoderCalibration calibration(model_.sensors, 1);
   // command applied on [t_k + a, ...) with the delay: sample k − m − 1 before t_k + f·Ts, k − m after
   auto command = [&](long k) { return k >= 0 && k < static_cast<long>(u.size()) ? u[static_cast<std::size_t>(k)] : 0.0; };
   Eigen::VectorXd qdd(nq), up(1), v(1), xn(nx_);
@@ -108,8 +106,8 @@ void LinearReplay::run(std::size_t first, std::size_t last, const std::vector<do
   tau.setZero();
   auto sample = [&](double t) {
     m.t = t;
-    m.joint_angle(0) = enc_gain * drive.encoder_angle(0, x.data()) + enc_bias;
-    m.joint_rate(0) = enc_gain * drive.encoder_rate(0, x.data());
+    m.joint_angle(0) = calibration.angle(0, drive.encoder_angle(0, x.data()));
+    m.joint_rate(0) = calibration.rate(0, drive.encoder_rate(0, x.data()));
     controller->update(m, tau);
   };
   for (std::size_t k = first; k < last; ++k) {

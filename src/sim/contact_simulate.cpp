@@ -59,7 +59,7 @@ struct ContactRun {
   std::vector<std::size_t> read_channel;
   std::vector<double> channel_value;
   Eigen::VectorXd encoder;
-  std::vector<double> enc_gain, enc_bias;
+  const EncoderCalibration* calibration = nullptr;
   // DAE workspace
   Eigen::MatrixXd H, A;
   Eigen::VectorXd phi, qdd_free;
@@ -78,8 +78,8 @@ struct ContactRun {
   void measure(double t, const VecRef& qq, const VecRef& qqd) {
     m.t = t;
     for (int j = 0; j < n; ++j) {
-      m.joint_angle(j) = enc_gain[j] * plant->joint_angle(j, qq) + enc_bias[j];
-      m.joint_rate(j) = enc_gain[j] * plant->joint_rate(j, qq, qqd);
+      m.joint_angle(j) = calibration->angle(j, plant->joint_angle(j, qq));
+      m.joint_rate(j) = calibration->rate(j, plant->joint_rate(j, qq, qqd));
     }
     if (reads.full_state) m.q = qq, m.qd = qqd;
     if (reads.contact_forces) {  // the multipliers of the last accelerations() (the torque in force before t)
@@ -514,17 +514,11 @@ SimulationResult simulate_contact(const Plant& base_plant, const SimulationSetup
   // ---- input, sensors, controller -------------------------------------------------------------------------------
   const InputSignal input(s.input, n);
   r.input = &input;
-  for (const SensorSpec& sen : s.sensors) {
-    const int index = sen.kind == SensorKind::JointAngle ? sen.joint : sen.link;
-    if (index < 1 || index > n) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(index) + " out of range");
-  }
+  const EncoderCalibration calibration(s.sensors, n);
+  r.calibration = &calibration;
   const std::vector<std::string> channels = sensor_columns(s.sensors);
   r.channel_value.assign(channels.size(), 0.0);
   r.encoder = Eigen::VectorXd::Zero(n);
-  r.enc_gain.assign(static_cast<std::size_t>(n), 1.0);
-  r.enc_bias.assign(static_cast<std::size_t>(n), 0.0);
-  for (const SensorSpec& sen : s.sensors)
-    if (sen.kind == SensorKind::JointAngle) r.enc_gain[sen.joint - 1] = sen.gain, r.enc_bias[sen.joint - 1] = sen.bias;
   r.u = r.u_ff = r.u_hold = r.u_ctrl = Eigen::VectorXd::Zero(n);
   r.H = Eigen::MatrixXd::Zero(nq, nq);
   r.qdd_free = Eigen::VectorXd::Zero(nq);

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "flexlink/error.hpp"
+
 namespace flexlink {
 
 std::vector<std::string> sensor_columns(const std::vector<SensorSpec>& sensors) {
@@ -28,6 +30,15 @@ double strain_deflection(const SensorSpec& s, double length, double curvature) {
   const double c = s.calibration > 0.0 ? s.calibration : length / (3.0 * s.half_thickness);
   const double angle = c * s.half_thickness * curvature;
   return s.deflection_metres ? length * angle : angle;
+}
+
+EncoderCalibration::EncoderCalibration(const std::vector<SensorSpec>& sensors, int joints)
+    : gain_(static_cast<std::size_t>(joints), 1.0), bias_(static_cast<std::size_t>(joints), 0.0) {
+  for (const SensorSpec& sen : sensors) {
+    const int index = sen.kind == SensorKind::JointAngle ? sen.joint : sen.link;
+    if (index < 1 || index > joints) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(index) + " out of range");
+    if (sen.kind == SensorKind::JointAngle) gain_[static_cast<std::size_t>(index - 1)] = sen.gain, bias_[static_cast<std::size_t>(index - 1)] = sen.bias;
+  }
 }
 
 double point_angle(const Plant& plant, PlantWorkspace& ws, int link, double x, const VecRef& q) {

@@ -83,7 +83,7 @@ struct Integration {
 
   // ---- sensors: each channel (sensor_columns order) as the scenario's sensors read the state ----------------
   // What the controller reads from joint j's encoder: its joint_angle sensor's calibration applied.
-  std::vector<double> enc_gain, enc_bias;
+  const EncoderCalibration* calibration = nullptr;
   Eigen::VectorXd u_saved, qdd_left;
   std::vector<double> channel_value;  // every sensor channel, in sensor_columns() order
   // The channels at state x; tip accelerations with the command `u_left` in force (the left limit at a sample),
@@ -113,8 +113,8 @@ struct Integration {
   void measure(double t, const double* x, const Eigen::VectorXd* u_left) {
     m.t = t;
     for (int j = 0; j < n; ++j) {
-      m.joint_angle(j) = enc_gain[j] * drive->encoder_angle(j, x) + enc_bias[j];
-      m.joint_rate(j) = enc_gain[j] * drive->encoder_rate(j, x);
+      m.joint_angle(j) = calibration->angle(j, drive->encoder_angle(j, x));
+      m.joint_rate(j) = calibration->rate(j, drive->encoder_rate(j, x));
     }
     if (reads.full_state) {
       m.q = Eigen::Map<const Eigen::VectorXd>(x, nq);
@@ -276,10 +276,8 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
 
   // ---- input, sensors, controller -----------------------------------------------------------------
   const InputSignal input(s.input, n);
-  for (const SensorSpec& sen : s.sensors) {
-    const int index = sen.kind == SensorKind::JointAngle ? sen.joint : sen.link;
-    if (index < 1 || index > n) throw InputError("sensor '" + sen.name + "': joint/link " + std::to_string(index) + " out of range");
-  }
+  const EncoderCalibration calibration(s.sensors, n);
+  in.calibration = &calibration;
   in.plant = &plant;
   in.ws = plant.make_workspace();
   in.input = &input;
@@ -289,10 +287,6 @@ SimulationResult simulate(const Plant& plant, const SimulationSetup& s, Controll
   in.qdd_left = Eigen::VectorXd::Zero(nq);
   in.encoder = Eigen::VectorXd::Zero(n);
   in.has_accelerometer = reads_acceleration(s.sensors);
-  in.enc_gain.assign(n, 1.0);
-  in.enc_bias.assign(n, 0.0);
-  for (const SensorSpec& sen : s.sensors)
-    if (sen.kind == SensorKind::JointAngle) in.enc_gain[sen.joint - 1] = sen.gain, in.enc_bias[sen.joint - 1] = sen.bias;
   in.u = in.u_ff = in.u_hold = in.u_ctrl = in.u_plant = Eigen::VectorXd::Zero(n);
   double ctrl_rate = 0.0;
   if (controller) {

@@ -39,6 +39,23 @@ TEST(RigSensors, StrainDeflectionIsTheTipAngleOfAStaticLoad) {
   EXPECT_NEAR(0.202 / (3.0 * 0.635e-3), 106.04, 0.05e-2 * 106.04);
 }
 
+// The encoders a controller reads: joint 2's joint_angle sensor's calibration (gain 1.02, bias 0.01 rad) on angle and
+// rate, joint 1 without one read as it is; a sensor beyond the arm is named.
+TEST(RigSensors, EncoderCalibrationIsTheJointAngleSensors) {
+  SensorSpec enc;
+  enc.name = "enc2";
+  enc.kind = SensorKind::JointAngle;
+  enc.joint = 2;
+  enc.gain = 1.02;
+  enc.bias = 0.01;
+  const EncoderCalibration c({enc}, 2);
+  EXPECT_EQ(c.angle(1, 0.5), 1.02 * 0.5 + 0.01);
+  EXPECT_EQ(c.rate(1, 0.5), 1.02 * 0.5);
+  EXPECT_EQ(c.angle(0, 0.5), 0.5);
+  EXPECT_EQ(c.rate(0, -0.25), -0.25);
+  EXPECT_EQ(test::input_error_of([&] { EncoderCalibration({enc}, 1); }), "sensor 'enc2': joint/link 2 out of range");
+}
+
 // resolution: every reading a multiple of it (the SRV02 logs' 3 decimals), and the controller reads the rounded value.
 TEST(RigSensors, ResolutionRoundsTheReadings) {
   const Scenario s = parse_scenario(R"(links:

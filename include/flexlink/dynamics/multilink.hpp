@@ -74,8 +74,9 @@
 /// Model and data apart (plant.hpp): the constructor computes everything that does not depend on q (bases,
 /// modal integrals, index maps, the frame-angle vectors a_i, the constant part of H, K, D, Bᵀ); evaluation
 /// writes only into the PlantWorkspace it is given (make_workspace()) and does not allocate, so threads with
-/// a workspace each share one MultilinkPlant. Every evaluation below has an overload without the workspace
-/// that uses the plant's own (one thread at a time).
+/// a workspace each share one MultilinkPlant. Every evaluation below that needs buffers takes a workspace and
+/// has an overload without one that uses the plant's own (one thread at a time); joint_angle, joint_rate,
+/// coulomb_torques and nonlinear_elastic_jacobian need none.
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>

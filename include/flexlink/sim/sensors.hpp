@@ -30,6 +30,19 @@ double point_angle(const Plant& plant, PlantWorkspace& ws, int link, double x, c
 //! Quanser's FLEXGAGE 106.04 rad/strain for ℓ = 0.202 m, h = 0.635 mm), in metres at the tip when asked.
 double strain_deflection(const SensorSpec& s, double length, double curvature);
 
+//! What a controller's encoders read: joint j's angle and rate through its joint_angle sensor's calibration, gain · θ +
+//! bias and gain · θ̇ (1 and 0 for a joint without one) — what read_sensors() records for that sensor, unrounded.
+class EncoderCalibration {
+ public:
+  //! InputError "sensor 'NAME': joint/link J out of range" for a sensor outside the arm's 1..joints.
+  EncoderCalibration(const std::vector<SensorSpec>& sensors, int joints);
+  double angle(int joint, double true_angle) const { return gain_[static_cast<std::size_t>(joint)] * true_angle + bias_[static_cast<std::size_t>(joint)]; }
+  double rate(int joint, double true_rate) const { return gain_[static_cast<std::size_t>(joint)] * true_rate; }
+
+ private:
+  std::vector<double> gain_, bias_;  // per joint (0-based)
+};
+
 //! Every channel (sensor_columns() order) into `out` at state (q, q̇): a joint_angle sensor reads
 //! `encoder_angle(joint)` (the motor shaft's on a compliant joint, else the hub's), a tip_acceleration sensor
 //! uses `qdd` (the accelerations under the torque in force; ignored when reads_acceleration() is false).
