@@ -8,6 +8,7 @@ case is recorded on the truth plant (flexrecord), diagnosed against the nominal 
 against its answer, which only this script knows: the tool sees the nominal scenario and the recording, nothing else.
 
     tests/benchmark/random_diagnosis.py --build build --out /tmp/bench [--cases 60] [--seed 17] [--jobs 2] [--check]
+                                        [--rescore]  (score OUT/results.json again)
 
 Writes OUT/cases/<id>/ (nominal.yaml, input.csv, recording.csv, the diagnosis), OUT/results.json and OUT/summary.md
 (the confusion table, the parameter errors, the coverage of the reported 95 % intervals, the run time). --check exits
@@ -30,7 +31,9 @@ import time
 RATE = 500.0  # Hz, as the proof recordings
 
 # Per effect: flexrecord's parameter (= flexdiag's), its log-uniform starting range, whether it scales a nominal 1
-# (scored and calibrated on its deviation from 1), the loops it is drawn for, and extra fixed arguments.
+# (scored and calibrated on its deviation from 1), whether the change grows as it falls (a spring's stiffness), and
+# the sensor it acts on. Calibration keeps a value within a factor 4 of its range: backlash's gear spring changes the
+# recording even at a vanishing gap, so its change does not fall with the gap and the calibration must not chase it.
 EFFECTS = {
     "coulomb_friction": dict(param="torque", lo=0.001, hi=0.006),
     "viscous_friction": dict(param="coefficient", lo=0.0005, hi=0.004),
@@ -39,7 +42,7 @@ EFFECTS = {
     "gravity": dict(param="tilt", lo=0.001, hi=0.006),
     "actuator_lag": dict(param="time_constant", lo=0.004, hi=0.02),
     "time_delay": dict(param="delay", lo=0.004, hi=0.02),
-    "joint_compliance": dict(param="stiffness", lo=10.0, hi=60.0),
+    "joint_compliance": dict(param="stiffness", lo=10.0, hi=60.0, inverse=True),  # softer: larger change
     "stiffness_error": dict(param="factor", lo=0.03, hi=0.15, unit_scale=True),
     "sensor_gain": dict(param="gain", lo=0.02, hi=0.05, unit_scale=True, sensor="hub_angle"),
     "sensor_bias": dict(param="bias", lo=0.005, hi=0.02, signed=True, sensor="hub_angle"),
@@ -162,12 +165,17 @@ def rms_change(clean, other):
 
 
 def scaled(e, factor):
+    """The effect with its size times `factor` (the stiffness divided by it), kept within 4x of its range."""
     e = dict(e)
     spec = EFFECTS[e["kind"]]
+    lo, hi = spec["lo"] / 4.0, spec["hi"] * 4.0
     if spec.get("unit_scale"):
-        e["value"] = 1.0 + (e["value"] - 1.0) * factor
+        dev = min(max(abs(e["value"] - 1.0) * factor, lo), hi)
+        e["value"] = 1.0 + math.copysign(dev, e["value"] - 1.0)
+    elif spec.get("inverse"):
+        e["value"] = min(max(e["value"] / factor, lo), hi)
     else:
-        e["value"] *= factor
+        e["value"] = math.copysign(min(max(abs(e["value"]) * factor, lo), hi), e["value"])
     return e
 
 
@@ -212,16 +220,29 @@ def run_case(build, root, cid, case):
     return result
 
 
+def named_effects(r):
+    """The effects a report names, each with its own parameters: a pair is one entry "a+b" keyed "a.param"."""
+    out = []
+    for n in r.get("named", []):
+        kinds = n["name"].split("+")
+        for k in kinds:
+            strip = (lambda d: {key.split(".", 1)[1]: v for key, v in d.items() if key.startswith(k + ".")}) \
+                if len(kinds) > 1 else (lambda d: d)
+            out.append(dict(name=k, parameters=strip(n["parameters"]), interval95=strip(n["interval95"])))
+    return out
+
+
 def score(results):
     """Per case: named right, and for every concealed effect named its relative error and interval coverage."""
     for r in results:
         concealed = sorted(e["kind"] for e in r["effects"])
-        named = sorted(e["name"] for e in r.get("named", []))
+        effects = named_effects(r)
+        named = sorted(e["name"] for e in effects)
         r["right"] = r["exit"] == 0 and named == concealed
         r["false_alarm"] = not concealed and bool(named)
         r["params"] = []
         for e in r["effects"]:
-            found = [n for n in r.get("named", []) if n["name"] == e["kind"]]
+            found = [n for n in effects if n["name"] == e["kind"]]
             if not found or e["param"] not in found[0]["parameters"]:
                 continue
             fit = found[0]["parameters"][e["param"]]
@@ -257,7 +278,7 @@ def summary_md(results, s, wall):
         row["n"] += 1
         row["right"] += r["right"]
         if not r["right"]:
-            got = " + ".join(sorted(e["name"] for e in r.get("named", []))) or (
+            got = " + ".join(sorted(e["name"] for e in named_effects(r))) or (
                 "nothing" if r["exit"] == 0 else f"exit {r['exit']}")
             row["instead"][got] = row["instead"].get(got, 0) + 1
     for key in sorted(rows):
@@ -285,9 +306,14 @@ def main():
     ap.add_argument("--seed", type=int, default=17)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--check", action="store_true")
+    ap.add_argument("--rescore", action="store_true", help="score OUT/results.json again")
     a = ap.parse_args()
     if a.cases < 3:
         sys.exit("--cases: at least 3 (clean, single and two-effect cases)")
+    if a.rescore:  # score an earlier run again (results.json), without recording or diagnosing
+        with open(os.path.join(a.out, "results.json")) as f:
+            old = json.load(f)
+        return finish(a, old["results"], old["wall_s"])
     build = os.path.abspath(a.build)
     os.makedirs(a.out, exist_ok=True)
     n_clean = max(1, a.cases // 6)  # 10 of 60
@@ -297,7 +323,10 @@ def main():
     t0 = time.time()
     with cf.ThreadPoolExecutor(max_workers=a.jobs) as pool:
         results = list(pool.map(lambda c: run_case(build, a.out, c[0], c[1]), cases))
-    wall = time.time() - t0
+    return finish(a, results, time.time() - t0)
+
+
+def finish(a, results, wall):
     s = score(results)
     with open(os.path.join(a.out, "results.json"), "w") as f:
         json.dump(dict(summary=s, wall_s=wall, results=results), f, indent=1)
