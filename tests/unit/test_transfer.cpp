@@ -15,14 +15,11 @@
 using namespace flexlink;
 
 namespace {
-BeamParameters beam(BeamBase base, double J0, double Mp) {
-  BeamParameters p;
-  p.length = 0.7;
-  p.linear_density = 2.975;
-  p.flexural_rigidity = 2.4507;
-  p.hub_inertia = J0;
+// The De Luca-Panzer beam with tip mass Mp, on its hub or clamped (no hub then).
+BeamParameters beam(BeamBase base, double Mp) {
+  BeamParameters p = test::deluca_panzer_beam(base == BeamBase::Clamped);
   p.tip_mass = Mp;
-  p.base = base;
+  if (base == BeamBase::Clamped) p.hub_inertia = 0.0;
   return p;
 }
 // Sign changes of f on a fine grid in (a, b), refined by Brent.
@@ -53,9 +50,9 @@ std::vector<std::complex<double>> sorted_by_magnitude(std::vector<std::complex<d
 // sign changes below the fourth clamped frequency.
 TEST(Distributed, HubZerosAreClampedAndPolesUnconstrained) {
   for (double Mp : {0.0, 0.117}) {
-    const BeamParameters p = beam(BeamBase::Hub, 1.95e-3, Mp);
+    const BeamParameters p = beam(BeamBase::Hub, Mp);
     const TransferOutput hub;
-    const BeamModes free_modes(p, 4), clamped(beam(BeamBase::Clamped, 0.0, Mp), 4);
+    const BeamModes free_modes(p, 4), clamped(beam(BeamBase::Clamped, Mp), 4);
     const double J = p.hub_inertia + p.linear_density * std::pow(p.length, 3) / 3 + Mp * p.length * p.length;
     auto g = [&](double w) { return distributed_response(p, hub, w) * J * w * w; };  // dimensionless
     for (int i = 0; i < 4; ++i) {
@@ -85,7 +82,7 @@ TEST(Distributed, HubZerosAreClampedAndPolesUnconstrained) {
 // (6.37)-(6.39) as printed, with σ complex (2σ² = √(ρ/EI) s): W_1 is right, but W_2 carries a factor 2 too
 // many — with W_2/2 the printed formula equals the exact response to 1e-9; as printed it does not.
 TEST(Distributed, PrintedFormulaNeedsHalfW2) {
-  const BeamParameters p = beam(BeamBase::Hub, 1.95e-3, 0.0);
+  const BeamParameters p = beam(BeamBase::Hub, 0.0);
   const double rho = p.linear_density, EI = p.flexural_rigidity, l = p.length, Ih = p.hub_inertia;
   for (double w : {3.0, 17.0, 60.0, 400.0}) {
     const std::complex<double> s(0.0, w), sigma = std::sqrt(std::sqrt(rho / EI) * s / 2.0);
@@ -132,7 +129,7 @@ TEST(Finite, HubMinimumPhaseTipNonMinimumPhase) {
 TEST(Finite, HubZerosApproachClampedFrequencies) {
   const OneLinkPlant plant(test::deluca_panzer(12));
   const TransferFunction tf = transfer_function(torque_system(plant, TransferOutput{}));
-  const BeamModes clamped(beam(BeamBase::Clamped, 0.0, 0.117), 2);
+  const BeamModes clamped(beam(BeamBase::Clamped, 0.117), 2);
   std::vector<double> w;
   for (const auto& z : tf.zeros)
     if (z.imag() > 0) w.push_back(z.imag());
